@@ -1,0 +1,42 @@
+#ifndef OPENMM_CUSTOM_DENSITY_KERNELS_H_
+#define OPENMM_CUSTOM_DENSITY_KERNELS_H_
+
+/* Abstract kernel through which CustomDensityForceImpl drives a platform. */
+
+#include "CustomDensityForce.h"
+#include "openmm/KernelImpl.h"
+#include "openmm/Platform.h"
+#include "openmm/System.h"
+#include "openmm/internal/ContextImpl.h"
+#include <string>
+#include <vector>
+
+namespace DensityPlugin {
+
+/**
+ * Computes the energy and forces of a CustomDensityForce.  Every implementation keeps
+ * the two passes of the method: pass 1 sums rho_i over neighbour pairs and evaluates
+ * F(rho_i) and F'(rho_i); pass 2 visits the same pairs for forces and the pair energy.
+ */
+class CalcCustomDensityForceKernel : public OpenMM::KernelImpl {
+public:
+    static std::string Name() {
+        return "CalcCustomDensityForce";
+    }
+    CalcCustomDensityForceKernel(std::string name, const OpenMM::Platform& platform) : OpenMM::KernelImpl(name, platform) {
+    }
+    /** Prepare to compute the force (expressions, particle data, neighbour search). */
+    virtual void initialize(const OpenMM::System& system, const CustomDensityForce& force) = 0;
+    /** Add this force's forces to the context and return its energy. */
+    virtual double execute(OpenMM::ContextImpl& context, bool includeForces, bool includeEnergy) = 0;
+    /** Copy changed particle parameters from the force. */
+    virtual void copyParametersToContext(OpenMM::ContextImpl& context, const CustomDensityForce& force) = 0;
+    /** Compute rho_i of every particle for the current positions. */
+    virtual void getDensities(OpenMM::ContextImpl& context, std::vector<double>& densities) = 0;
+    /** Compute each particle's virial tensor (xx, yy, zz, xy, xz, yz) for the current positions. */
+    virtual void getParticleVirials(OpenMM::ContextImpl& context, std::vector<std::vector<double> >& virials) = 0;
+};
+
+} // namespace DensityPlugin
+
+#endif

@@ -1,0 +1,49 @@
+#ifndef OPENMM_DENSITY_NEIGHBOR_SEARCH_H_
+#define OPENMM_DENSITY_NEIGHBOR_SEARCH_H_
+
+/* Finding the interacting pairs: an O(N) cell list for periodic (rectangular or triclinic,
+ * OpenMM's reduced form) and non-periodic systems.  Shared by every platform. */
+
+#include "internal/windowsExportDensity.h"
+#include "openmm/Vec3.h"
+#include <cmath>
+#include <vector>
+
+namespace DensityPlugin {
+
+/** One interacting pair: i < j, displacement d = r_i - r_j (minimum image) and distance r. */
+struct NeighborPair {
+    int i, j;
+    OpenMM::Vec3 d;
+    double r;
+};
+
+/**
+ * The minimum-image displacement for a periodic box in OpenMM's reduced form
+ * (a = (ax,0,0), b = (bx,by,0), c = (cx,cy,cz)); exact when the cutoff is at most half
+ * of ax, by and cz.
+ */
+inline OpenMM::Vec3 minimumImage(OpenMM::Vec3 d, const OpenMM::Vec3* box) {
+    d -= box[2] * std::floor(d[2] / box[2][2] + 0.5);
+    d -= box[1] * std::floor(d[1] / box[1][1] + 0.5);
+    d -= box[0] * std::floor(d[0] / box[0][0] + 0.5);
+    return d;
+}
+
+/** Throw an OpenMMException unless cutoff <= half of each box width (ax, by, cz). */
+OPENMM_EXPORT_DENSITY void checkCutoffAgainstBox(double cutoff, const OpenMM::Vec3* box);
+
+/** Throw an OpenMMException naming the first particle with a non-finite coordinate. */
+OPENMM_EXPORT_DENSITY void checkPositionsFinite(const std::vector<OpenMM::Vec3>& positions);
+
+/**
+ * Every pair i < j closer than cutoff (all pairs when cutoff <= 0), through a cell list of
+ * cells no smaller than the cutoff: O(N) for a bounded density.  box is NULL for a
+ * non-periodic system.  The pairs come in cell order, each exactly once.
+ */
+OPENMM_EXPORT_DENSITY void findNeighborPairs(const std::vector<OpenMM::Vec3>& positions, const OpenMM::Vec3* box,
+                                             double cutoff, std::vector<NeighborPair>& pairs);
+
+} // namespace DensityPlugin
+
+#endif

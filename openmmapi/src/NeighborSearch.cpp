@@ -1,0 +1,192 @@
+/* Cell-list pair search shared by the platforms. */
+
+#include "internal/NeighborSearch.h"
+#include "openmm/OpenMMException.h"
+#include <algorithm>
+#include <sstream>
+
+using namespace DensityPlugin;
+using OpenMM::Vec3;
+using std::vector;
+
+void DensityPlugin::checkCutoffAgainstBox(double cutoff, const Vec3* box) {
+    double smallest = std::min(box[0][0], std::min(box[1][1], box[2][2]));
+    if (cutoff > 0.5 * smallest) {
+        std::stringstream message;
+        message << "CustomDensityForce: the cutoff distance (" << cutoff << " nm) is larger than half the periodic box ("
+                << "box widths " << box[0][0] << ", " << box[1][1] << ", " << box[2][2] << " nm)";
+        throw OpenMM::OpenMMException(message.str());
+    }
+}
+
+void DensityPlugin::checkPositionsFinite(const vector<Vec3>& positions) {
+    for (int i = 0; i < (int) positions.size(); i++)
+        for (int k = 0; k < 3; k++)
+            if (!std::isfinite(positions[i][k])) {
+                std::stringstream message;
+                message << "CustomDensityForce: particle " << i << " has a coordinate that is not finite (NaN or infinite); "
+                        << "the simulation has probably blown up";
+                throw OpenMM::OpenMMException(message.str());
+            }
+}
+
+namespace {
+
+void allPairs(const vector<Vec3>& positions, vector<NeighborPair>& pairs) {
+    int n = positions.size();
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++) {
+            Vec3 d = positions[i] - positions[j];
+            pairs.push_back(NeighborPair{i, j, d, std::sqrt(d.dot(d))});
+        }
+}
+
+// The cell grid: cell coordinates of each particle and the number of cells along each axis.
+struct CellGrid {
+    int cells[3];
+    vector<int> cellOfParticle;
+};
+
+CellGrid binNonPeriodic(const vector<Vec3>& positions, double cutoff) {
+    int n = positions.size();
+    Vec3 low = positions[0], high = positions[0];
+    for (const Vec3& p : positions)
+        for (int k = 0; k < 3; k++) {
+            low[k] = std::min(low[k], p[k]);
+            high[k] = std::max(high[k], p[k]);
+        }
+    // Cells at least as wide as the cutoff, but never many more cells than particles
+    // (a few stray particles far away must not make the grid huge).
+    double size = cutoff;
+    CellGrid grid;
+    while (true) {
+        double total = 1;
+        for (int k = 0; k < 3; k++) {
+            grid.cells[k] = std::max(1, (int) std::floor((high[k] - low[k]) / size));
+            total *= grid.cells[k];
+        }
+        if (total <= 2.0 * n + 8)
+            break;
+        size *= 1.25;
+    }
+    grid.cellOfParticle.resize(n);
+    for (int i = 0; i < n; i++) {
+        int index = 0;
+        for (int k = 2; k >= 0; k--) {
+            double width = (high[k] - low[k]) / grid.cells[k];
+            int c = width > 0 ? (int) ((positions[i][k] - low[k]) / width) : 0;
+            c = std::min(std::max(c, 0), grid.cells[k] - 1);
+            index = index * grid.cells[k] + c;
+        }
+        grid.cellOfParticle[i] = index;
+    }
+    return grid;
+}
+
+CellGrid binPeriodic(const vector<Vec3>& positions, const Vec3* box, double cutoff) {
+    int n = positions.size();
+    // Distances between opposite faces of the cell: V / |cross product of the other two|.
+    double volume = box[0][0] * box[1][1] * box[2][2];
+    double widths[3] = {volume / std::sqrt(box[1].cross(box[2]).dot(box[1].cross(box[2]))),
+                        volume / std::sqrt(box[0].cross(box[2]).dot(box[0].cross(box[2]))),
+                        volume / std::sqrt(box[0].cross(box[1]).dot(box[0].cross(box[1])))};
+    CellGrid grid;
+    double size = cutoff;
+    while (true) {
+        double total = 1;
+        for (int k = 0; k < 3; k++) {
+            grid.cells[k] = std::max(1, (int) std::floor(widths[k] / size));
+            total *= grid.cells[k];
+        }
+        if (total <= 2.0 * n + 8)
+            break;
+        size *= 1.25;
+    }
+    grid.cellOfParticle.resize(n);
+    for (int i = 0; i < n; i++) {
+        // Fractional coordinates in the reduced box, wrapped into [0, 1).
+        const Vec3& p = positions[i];
+        double s[3];
+        s[2] = p[2] / box[2][2];
+        s[1] = (p[1] - s[2] * box[2][1]) / box[1][1];
+        s[0] = (p[0] - s[1] * box[1][0] - s[2] * box[2][0]) / box[0][0];
+        int index = 0;
+        for (int k = 2; k >= 0; k--) {
+            double f = s[k] - std::floor(s[k]);
+            int c = std::min((int) (f * grid.cells[k]), grid.cells[k] - 1);
+            index = index * grid.cells[k] + c;
+        }
+        grid.cellOfParticle[i] = index;
+    }
+    return grid;
+}
+
+} // namespace
+
+void DensityPlugin::findNeighborPairs(const vector<Vec3>& positions, const Vec3* box, double cutoff, vector<NeighborPair>& pairs) {
+    pairs.clear();
+    int n = positions.size();
+    if (n < 2)
+        return;
+    if (cutoff <= 0) {
+        allPairs(positions, pairs);
+        return;
+    }
+    bool periodic = (box != NULL);
+    CellGrid grid = periodic ? binPeriodic(positions, box, cutoff) : binNonPeriodic(positions, cutoff);
+    const int* dims = grid.cells;
+    int numCells = dims[0] * dims[1] * dims[2];
+
+    // Particles sorted by cell (counting sort).
+    vector<int> cellStart(numCells + 1, 0), order(n);
+    for (int i = 0; i < n; i++)
+        cellStart[grid.cellOfParticle[i] + 1]++;
+    for (int c = 0; c < numCells; c++)
+        cellStart[c + 1] += cellStart[c];
+    vector<int> fill(cellStart.begin(), cellStart.end() - 1);
+    for (int i = 0; i < n; i++)
+        order[fill[grid.cellOfParticle[i]]++] = i;
+
+    double cutoff2 = cutoff * cutoff;
+    vector<int> neighbors;
+    for (int cell = 0; cell < numCells; cell++) {
+        if (cellStart[cell] == cellStart[cell + 1])
+            continue;
+        int cx = cell % dims[0], cy = (cell / dims[0]) % dims[1], cz = cell / (dims[0] * dims[1]);
+        // The distinct neighbouring cells with index >= this one (fewer than 27 when an
+        // axis has fewer than three cells), so that each pair of cells is visited once.
+        neighbors.clear();
+        for (int oz = -1; oz <= 1; oz++)
+            for (int oy = -1; oy <= 1; oy++)
+                for (int ox = -1; ox <= 1; ox++) {
+                    int c[3] = {cx + ox, cy + oy, cz + oz};
+                    bool inside = true;
+                    for (int k = 0; k < 3; k++) {
+                        if (periodic)
+                            c[k] = (c[k] + dims[k]) % dims[k];
+                        else if (c[k] < 0 || c[k] >= dims[k])
+                            inside = false;
+                    }
+                    if (!inside)
+                        continue;
+                    int other = (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+                    if (other >= cell && std::find(neighbors.begin(), neighbors.end(), other) == neighbors.end())
+                        neighbors.push_back(other);
+                }
+        for (int other : neighbors)
+            for (int a = cellStart[cell]; a < cellStart[cell + 1]; a++) {
+                int first = (other == cell ? a + 1 : cellStart[other]);
+                for (int b = first; b < cellStart[other + 1]; b++) {
+                    int i = order[a], j = order[b];
+                    if (i > j)
+                        std::swap(i, j);
+                    Vec3 d = positions[i] - positions[j];
+                    if (periodic)
+                        d = minimumImage(d, box);
+                    double r2 = d.dot(d);
+                    if (r2 < cutoff2)
+                        pairs.push_back(NeighborPair{i, j, d, std::sqrt(r2)});
+                }
+            }
+    }
+}

@@ -1,0 +1,27 @@
+# One executable per test file (tests/Test*.cpp); each is a ctest.  Tests load our
+# plugins from the build tree's plugin folder, as a user's program would.
+file(GLOB TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/Test*.cpp)
+# TestSerializationPluginOnly is built separately below: it must not link OpenMMDensity.
+list(FILTER TEST_SOURCES EXCLUDE REGEX "/TestSerializationPluginOnly\\.cpp$")
+foreach(source ${TEST_SOURCES})
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} ${source})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/openmmapi/src)
+    target_link_libraries(${name} PRIVATE OpenMMDensity)
+    target_compile_definitions(${name} PRIVATE
+        OPENMM_DENSITY_PLUGIN_DIR="${OPENMM_DENSITY_PLUGIN_BUILD_DIR}"
+        OPENMM_DENSITY_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+    add_test(NAME ${name} COMMAND ${name})
+endforeach()
+
+# Deserialization from a process that only loads our plugins: linked to OpenMM alone, with no
+# include path to our headers, so the proxy can come only from the plugins' dependency on
+# libOpenMMDensity (see OPENMM-ON-DEBIAN.md, "The serialization-proxy trap").
+add_executable(TestSerializationPluginOnly ${CMAKE_CURRENT_SOURCE_DIR}/TestSerializationPluginOnly.cpp)
+target_include_directories(TestSerializationPluginOnly PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(TestSerializationPluginOnly PRIVATE OpenMM::OpenMM)
+target_compile_definitions(TestSerializationPluginOnly PRIVATE
+    OPENMM_DENSITY_PLUGIN_DIR="${OPENMM_DENSITY_PLUGIN_BUILD_DIR}")
+add_dependencies(TestSerializationPluginOnly OpenMMDensityReference)
+add_test(NAME TestSerializationPluginOnly COMMAND TestSerializationPluginOnly)
+# Python tests are added by python/CMakeLists.txt when the wrapper is built.
