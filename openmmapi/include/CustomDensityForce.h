@@ -147,6 +147,11 @@ public:
      * P = (2 KE + trace W) / (d V) in d dimensions.
      */
     std::vector<std::vector<double> > getParticleVirials(OpenMM::Context& context) const;
+    /**
+     * Each particle's share of this force's energy (kJ/mol): E_i = F(rho_i) + 1/2 sum_j phi_ij,
+     * the per-atom energy of EAM codes such as LAMMPS.  The shares sum to the energy.
+     */
+    std::vector<double> getParticleEnergies(OpenMM::Context& context) const;
     /** Copy particle parameters (types, weights) into a Context after changing them here. */
     void updateParametersInContext(OpenMM::Context& context);
     bool usesPeriodicBoundaryConditions() const override;

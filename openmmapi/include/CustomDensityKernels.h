@@ -5,6 +5,7 @@
 
 #include "CustomDensityForce.h"
 #include "openmm/KernelImpl.h"
+#include "openmm/OpenMMException.h"
 #include "openmm/Platform.h"
 #include "openmm/System.h"
 #include "openmm/internal/ContextImpl.h"
@@ -35,6 +36,10 @@ public:
     virtual void getDensities(OpenMM::ContextImpl& context, std::vector<double>& densities) = 0;
     /** Compute each particle's virial tensor (xx, yy, zz, xy, xz, yz) for the current positions. */
     virtual void getParticleVirials(OpenMM::ContextImpl& context, std::vector<std::vector<double> >& virials) = 0;
+    /** Compute each particle's share F(rho_i) + 1/2 sum_j phi_ij of the energy. */
+    virtual void getParticleEnergies(OpenMM::ContextImpl& context, std::vector<double>& energies) {
+        throw OpenMM::OpenMMException("CustomDensityForce: per-particle energies are not available on platform " + getPlatform().getName());
+    }
 };
 
 } // namespace DensityPlugin

@@ -276,6 +276,11 @@ vector<vector<double> > CustomDensityForce::getParticleVirials(Context& context)
         .getParticleVirials(const_cast<CustomDensityForce*>(this)->getContextImpl(context));
 }
 
+vector<double> CustomDensityForce::getParticleEnergies(Context& context) const {
+    return dynamic_cast<CustomDensityForceImpl&>(const_cast<CustomDensityForce*>(this)->getImplInContext(context))
+        .getParticleEnergies(const_cast<CustomDensityForce*>(this)->getContextImpl(context));
+}
+
 void CustomDensityForce::updateParametersInContext(Context& context) {
     dynamic_cast<CustomDensityForceImpl&>(getImplInContext(context)).updateParametersInContext(getContextImpl(context));
 }

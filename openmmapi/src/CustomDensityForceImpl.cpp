@@ -69,6 +69,12 @@ vector<vector<double> > CustomDensityForceImpl::getParticleVirials(ContextImpl& 
     return virials;
 }
 
+vector<double> CustomDensityForceImpl::getParticleEnergies(ContextImpl& context) {
+    vector<double> energies;
+    kernel.getAs<CalcCustomDensityForceKernel>().getParticleEnergies(context, energies);
+    return energies;
+}
+
 void CustomDensityForceImpl::updateParametersInContext(ContextImpl& context) {
     if (owner.getNumParticles() != context.getSystem().getNumParticles())
         throw OpenMMException("CustomDensityForce::updateParametersInContext: the number of particles has changed");

@@ -47,6 +47,22 @@ struct CellGrid {
     vector<int> cellOfParticle;
 };
 
+// Cells at least as wide as the cutoff along each axis, but never many more cells than
+// particles (a few stray particles far away must not make the grid huge).
+void chooseCells(const double* extents, double cutoff, int numParticles, int* cells) {
+    double size = cutoff;
+    while (true) {
+        double total = 1;
+        for (int k = 0; k < 3; k++) {
+            cells[k] = std::max(1, (int) std::floor(extents[k] / size));
+            total *= cells[k];
+        }
+        if (total <= 2.0 * numParticles + 8)
+            return;
+        size *= 1.25;
+    }
+}
+
 CellGrid binNonPeriodic(const vector<Vec3>& positions, double cutoff) {
     int n = positions.size();
     Vec3 low = positions[0], high = positions[0];
@@ -55,20 +71,9 @@ CellGrid binNonPeriodic(const vector<Vec3>& positions, double cutoff) {
             low[k] = std::min(low[k], p[k]);
             high[k] = std::max(high[k], p[k]);
         }
-    // Cells at least as wide as the cutoff, but never many more cells than particles
-    // (a few stray particles far away must not make the grid huge).
-    double size = cutoff;
     CellGrid grid;
-    while (true) {
-        double total = 1;
-        for (int k = 0; k < 3; k++) {
-            grid.cells[k] = std::max(1, (int) std::floor((high[k] - low[k]) / size));
-            total *= grid.cells[k];
-        }
-        if (total <= 2.0 * n + 8)
-            break;
-        size *= 1.25;
-    }
+    double extents[3] = {high[0] - low[0], high[1] - low[1], high[2] - low[2]};
+    chooseCells(extents, cutoff, n, grid.cells);
     grid.cellOfParticle.resize(n);
     for (int i = 0; i < n; i++) {
         int index = 0;
@@ -91,17 +96,7 @@ CellGrid binPeriodic(const vector<Vec3>& positions, const Vec3* box, double cuto
                         volume / std::sqrt(box[0].cross(box[2]).dot(box[0].cross(box[2]))),
                         volume / std::sqrt(box[0].cross(box[1]).dot(box[0].cross(box[1])))};
     CellGrid grid;
-    double size = cutoff;
-    while (true) {
-        double total = 1;
-        for (int k = 0; k < 3; k++) {
-            grid.cells[k] = std::max(1, (int) std::floor(widths[k] / size));
-            total *= grid.cells[k];
-        }
-        if (total <= 2.0 * n + 8)
-            break;
-        size *= 1.25;
-    }
+    chooseCells(widths, cutoff, n, grid.cells);
     grid.cellOfParticle.resize(n);
     for (int i = 0; i < n; i++) {
         // Fractional coordinates in the reduced box, wrapped into [0, 1).

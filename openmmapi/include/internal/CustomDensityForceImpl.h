@@ -27,6 +27,7 @@ public:
     std::vector<std::string> getKernelNames() override;
     std::vector<double> getDensities(OpenMM::ContextImpl& context);
     std::vector<std::vector<double> > getParticleVirials(OpenMM::ContextImpl& context);
+    std::vector<double> getParticleEnergies(OpenMM::ContextImpl& context);
     void updateParametersInContext(OpenMM::ContextImpl& context);
 private:
     const CustomDensityForce& owner;

@@ -26,11 +26,13 @@ public:
     void copyParametersToContext(OpenMM::ContextImpl& context, const CustomDensityForce& force) override;
     void getDensities(OpenMM::ContextImpl& context, std::vector<double>& densities) override;
     void getParticleVirials(OpenMM::ContextImpl& context, std::vector<std::vector<double> >& virials) override;
+    void getParticleEnergies(OpenMM::ContextImpl& context, std::vector<double>& energies) override;
 private:
     /** Neighbour pairs, then pass 1: rho, F and F' of every particle; returns sum_i F. */
     double computeDensities(OpenMM::ContextImpl& context);
-    /** Pass 2: forces, pair energy, virials; returns the pair energy. */
-    double computePairTerms(std::vector<OpenMM::Vec3>* forces, std::vector<std::vector<double> >* virials);
+    /** Pass 2: forces, pair energy, virials, per-particle pair energies; returns the pair energy. */
+    double computePairTerms(std::vector<OpenMM::Vec3>* forces, std::vector<std::vector<double> >* virials,
+                            std::vector<double>* particleEnergies = NULL);
     /** Energy derivatives with respect to the requested global parameters. */
     void computeParameterDerivatives(OpenMM::ContextImpl& context);
     std::unique_ptr<DensityExpressions> expressions;

@@ -85,7 +85,8 @@ double ReferenceCalcCustomDensityForceKernel::computeDensities(ContextImpl& cont
     return embeddingEnergy;
 }
 
-double ReferenceCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* forces, vector<vector<double> >* virials) {
+double ReferenceCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* forces, vector<vector<double> >* virials,
+                                                               vector<double>* particleEnergies) {
     // Pass 2: dE/dr_ij = F'(rho_i) m_j f'_ij + F'(rho_j) m_i f'_ji + phi'_ij over the same pairs.
     const vector<int>& type = expressions->getParticleTypeIndices();
     const vector<double>& m = expressions->getParticleWeights();
@@ -97,8 +98,13 @@ double ReferenceCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* for
         double dEdr = dFdrho[i] * m[j] * pairDensityDerivatives[2 * p] + dFdrho[j] * m[i] * pairDensityDerivatives[2 * p + 1];
         if (expressions->hasPair(type[i], type[j])) {
             double dphidr;
-            pairEnergy += expressions->pair(type[i], type[j], pair.r, dphidr);
+            double phi = expressions->pair(type[i], type[j], pair.r, dphidr);
+            pairEnergy += phi;
             dEdr += dphidr;
+            if (particleEnergies != NULL) {
+                (*particleEnergies)[i] += 0.5 * phi;
+                (*particleEnergies)[j] += 0.5 * phi;
+            }
         }
         if (pair.r == 0.0)
             continue;  // coincident particles: no direction, no force
@@ -168,4 +174,15 @@ void ReferenceCalcCustomDensityForceKernel::getParticleVirials(ContextImpl& cont
     computeDensities(context);
     virials.assign(rho.size(), vector<double>(6, 0.0));
     computePairTerms(NULL, &virials);
+}
+
+void ReferenceCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& context, vector<double>& energies) {
+    computeDensities(context);
+    const vector<int>& type = expressions->getParticleTypeIndices();
+    const vector<double>& m = expressions->getParticleWeights();
+    energies.resize(rho.size());
+    double derivative;
+    for (int i = 0; i < (int) rho.size(); i++)
+        energies[i] = expressions->embedding(type[i], rho[i], m[i], derivative);
+    computePairTerms(NULL, NULL, &energies);
 }
