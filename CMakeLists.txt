@@ -45,6 +45,9 @@ if(OPENMM_DENSITY_BUILD_OPENCL AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/platforms
 endif()
 
 # ---- examples, Python, tests ----
+if(OPENMM_DENSITY_BUILD_TESTS)
+    enable_testing()
+endif()
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt")
     add_subdirectory(examples)
 endif()
@@ -52,13 +55,13 @@ if(OPENMM_DENSITY_BUILD_PYTHON AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/python/CM
     add_subdirectory(python)
 endif()
 if(OPENMM_DENSITY_BUILD_TESTS)
-    enable_testing()
     add_subdirectory(tests)
 endif()
 
 # ---- install ----
 install(TARGETS OpenMMDensity LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES openmmapi/include/CustomDensityForce.h openmmapi/include/CustomDensityKernels.h
+              serialization/include/CustomDensityForceProxy.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity)
 install(FILES openmmapi/include/internal/windowsExportDensity.h openmmapi/include/internal/CustomDensityForceImpl.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity/internal)

@@ -18,6 +18,8 @@ namespace DensityTest {
 inline void loadDensityPlugins() {
     static bool loaded = false;
     if (!loaded) {
+        // OpenMM's own plugins (CPU, OpenCL) first: C++ programs do not load them by themselves.
+        OpenMM::Platform::loadPluginsFromDirectory(OpenMM::Platform::getDefaultPluginsDirectory());
         OpenMM::Platform::loadPluginsFromDirectory(OPENMM_DENSITY_PLUGIN_DIR);
         std::vector<std::string> failures = OpenMM::Platform::getPluginLoadFailures();
         for (const std::string& failure : failures)

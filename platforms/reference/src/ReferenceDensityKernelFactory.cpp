@@ -2,13 +2,12 @@
 
 #include "ReferenceDensityKernelFactory.h"
 #include "ReferenceCalcCustomDensityForceKernel.h"
+#include "CustomDensityForceProxy.h"
 #include "openmm/OpenMMException.h"
 #include "openmm/internal/windowsExport.h"
 
 using namespace DensityPlugin;
 using namespace OpenMM;
-
-extern "C" void registerCustomDensitySerializationProxies();
 
 extern "C" OPENMM_EXPORT void registerPlatforms() {
 }
