@@ -1,0 +1,83 @@
+"""Argument conversions of the SWIG wrapper (internal).
+
+OpenMM's own Python wrapper strips openmm.unit quantities in generated code that Debian's
+build does not expose to plugins, so openmmdensity does it here: lengths are converted to
+nm (and must be lengths), other quantities to OpenMM's MD unit system (nm, ps, amu,
+kJ/mol, ...).  Plain numbers pass through unchanged.
+"""
+import numbers
+import operator
+
+from openmm import unit
+
+
+def _plain_number(value, what):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            raise TypeError("%s must be a number or an openmm.unit Quantity, not %r"
+                            % (what, value)) from None
+    return float(value)
+
+
+def length_value(value, what="length"):
+    """A length in nm: a number (taken to be nm) or a Quantity with length units."""
+    if unit.is_quantity(value):
+        if not value.unit.is_compatible(unit.nanometer):
+            raise TypeError("%s must be a length (e.g. 1.2*unit.nanometer), but %s has units "
+                            "of %s" % (what, value, value.unit))
+        return _plain_number(value.value_in_unit(unit.nanometer), what)
+    return _plain_number(value, what)
+
+
+def energy_value(value, what="energy"):
+    """An energy in kJ/mol: a number or a Quantity with molar-energy units."""
+    if unit.is_quantity(value):
+        if not value.unit.is_compatible(unit.kilojoule_per_mole):
+            raise TypeError("%s must be an energy (e.g. 2.5*unit.kilojoule_per_mole), but %s has "
+                            "units of %s" % (what, value, value.unit))
+        return _plain_number(value.value_in_unit(unit.kilojoule_per_mole), what)
+    return _plain_number(value, what)
+
+
+def md_value(value, what="value"):
+    """A number, or a Quantity converted to OpenMM's MD unit system (nm, ps, amu, kJ/mol)."""
+    if unit.is_quantity(value):
+        value = value.value_in_unit_system(unit.md_unit_system)
+    return _plain_number(value, what)
+
+
+def type_value(value):
+    """A particle type: an integer."""
+    if unit.is_quantity(value):
+        raise TypeError("a particle type must be an integer, not the Quantity %s" % (value,))
+    try:
+        return operator.index(value)
+    except TypeError:
+        raise TypeError("a particle type must be an integer, not %r" % (value,)) from None
+
+
+def nonbonded_method_value(value):
+    """One of CustomDensityForce.NoCutoff (0), CutoffNonPeriodic (1), CutoffPeriodic (2)."""
+    try:
+        method = operator.index(value)
+    except TypeError:
+        raise TypeError("the nonbonded method must be CustomDensityForce.NoCutoff, "
+                        "CutoffNonPeriodic or CutoffPeriodic, not %r" % (value,)) from None
+    if method not in (0, 1, 2):
+        raise ValueError("unknown nonbonded method %d: use CustomDensityForce.NoCutoff (0), "
+                         "CutoffNonPeriodic (1) or CutoffPeriodic (2)" % method)
+    return method
+
+
+def keep_alive(obj, owner):
+    """Let `obj` (a view into `owner`'s C++ object) keep the Python `owner` alive."""
+    try:
+        obj._openmmdensity_owner = owner
+    except AttributeError:
+        pass
+
+
+def force_class_name(force):
+    return type(force).__name__

@@ -1,0 +1,103 @@
+"""The package itself: version, where it is imported from, plugin loading, documentation."""
+import inspect
+import os
+import subprocess
+import sys
+
+import pytest
+
+import openmm
+
+import openmmdensity
+from openmmdensity import CustomDensityForce
+
+
+def test_version_is_the_project_version():
+    assert openmmdensity.__version__ == "0.1.0"
+
+
+def test_imported_from_the_expected_package():
+    # ctest sets OPENMMDENSITY_EXPECTED_PACKAGE to the build tree's package, so an older
+    # installed copy cannot be tested by mistake.
+    expected = os.environ.get("OPENMMDENSITY_EXPECTED_PACKAGE")
+    if expected is None:
+        pytest.skip("not run by ctest (OPENMMDENSITY_EXPECTED_PACKAGE unset)")
+    assert os.path.realpath(os.path.dirname(openmmdensity.__file__)) == os.path.realpath(expected)
+
+
+def test_plugins_loaded_from_the_package_folder():
+    assert os.path.isdir(openmmdensity.PLUGIN_DIRECTORY)
+    assert openmmdensity.PLUGIN_DIRECTORY == os.path.join(os.path.dirname(openmmdensity.__file__), "plugins")
+    names = [os.path.basename(p) for p in openmmdensity.loadedPlugins]
+    assert "libOpenMMDensityReference.so" in names
+    for path in openmmdensity.loadedPlugins:
+        assert os.path.dirname(path) == openmmdensity.PLUGIN_DIRECTORY
+
+
+def test_debian_platforms_are_not_hidden():
+    platforms = [openmm.Platform.getPlatform(i).getName() for i in range(openmm.Platform.getNumPlatforms())]
+    assert "Reference" in platforms
+    assert "CPU" in platforms
+
+
+def test_import_from_a_fresh_process_in_another_folder(tmp_path):
+    code = ("import openmm, openmmdensity; "
+            "print(openmmdensity.__version__); "
+            "print(sorted(openmm.Platform.getPlatform(i).getName() "
+            "for i in range(openmm.Platform.getNumPlatforms())))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=str(tmp_path), capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.split("\n")
+    assert lines[0] == "0.1.0"
+    assert "CPU" in lines[1] and "Reference" in lines[1]
+    assert "failed to load" not in out.stderr
+
+
+def test_helpers_are_submodules():
+    for name in ("integrators", "reporters", "sph"):
+        module = getattr(openmmdensity, name)
+        assert module.__doc__ and len(module.__doc__) > 200
+
+
+def test_force_is_an_openmm_force():
+    force = CustomDensityForce()
+    assert isinstance(force, openmm.Force)
+    assert CustomDensityForce.__mro__[1] is openmm.Force
+    system = openmm.System()
+    system.addForce(force)          # accepted by openmm's own wrapper
+    assert system.getNumForces() == 1
+    assert not force.thisown        # the System owns it now
+
+
+PUBLIC_METHODS = [
+    "setEmbeddingFunction", "getEmbeddingFunction", "setDensityFunction", "getDensityFunction",
+    "setPairFunction", "getPairFunction", "getEmbeddingFunctionSettings",
+    "getDensityFunctionSettings", "getPairFunctionSettings", "addGlobalParameter",
+    "getNumGlobalParameters", "getGlobalParameterName", "setGlobalParameterName",
+    "getGlobalParameterDefaultValue", "setGlobalParameterDefaultValue",
+    "addEnergyParameterDerivative", "getNumEnergyParameterDerivatives",
+    "getEnergyParameterDerivativeName", "addTabulatedFunction", "getNumTabulatedFunctions",
+    "getTabulatedFunction", "getTabulatedFunctionName", "addParticle", "getNumParticles",
+    "getParticleParameters", "setParticleParameters", "getNonbondedMethod", "setNonbondedMethod",
+    "getCutoffDistance", "setCutoffDistance", "getIncludeSelfDensity", "setIncludeSelfDensity",
+    "getDensities", "getParticleVirials", "getParticleEnergies", "updateParametersInContext",
+    "usesPeriodicBoundaryConditions", "cast", "isinstance"]
+
+
+@pytest.mark.parametrize("name", PUBLIC_METHODS)
+def test_every_method_has_a_docstring_with_its_signature(name):
+    doc = inspect.getdoc(getattr(CustomDensityForce, name))
+    assert doc, name
+    assert doc.splitlines()[0].startswith(name + "("), doc.splitlines()[0]
+    assert len(doc) > len(name) + 30
+
+
+def test_help_documents_the_class():
+    text = inspect.getdoc(CustomDensityForce)
+    for phrase in ("embedding", "density function", "pair function", "lucy2d", "kJ/mol"):
+        assert phrase in text
+    import pydoc
+    rendered = pydoc.render_doc(CustomDensityForce, renderer=pydoc.plaintext)
+    assert "getDensities(self, context) -> numpy.ndarray" in rendered
+    assert "NoCutoff" in rendered
