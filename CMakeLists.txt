@@ -61,6 +61,7 @@ endif()
 # ---- install ----
 install(TARGETS OpenMMDensity LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES openmmapi/include/CustomDensityForce.h openmmapi/include/CustomDensityKernels.h
+              openmmapi/include/EAMPotential.h openmmapi/include/LammpsSplineFunction.h
               serialization/include/CustomDensityForceProxy.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity)
 install(FILES openmmapi/include/internal/windowsExportDensity.h openmmapi/include/internal/CustomDensityForceImpl.h

@@ -36,7 +36,10 @@ set(SWIG_SOURCES
     "${CMAKE_CURRENT_SOURCE_DIR}/openmmdensity.i"
     "${CMAKE_CURRENT_SOURCE_DIR}/openmm_base.i"
     "${CMAKE_CURRENT_SOURCE_DIR}/openmmdensity_docstrings.i"
-    "${CMAKE_SOURCE_DIR}/openmmapi/include/CustomDensityForce.h")
+    "${CMAKE_SOURCE_DIR}/openmmapi/include/CustomDensityForce.h"
+    "${CMAKE_CURRENT_SOURCE_DIR}/eam.i"
+    "${CMAKE_SOURCE_DIR}/openmmapi/include/EAMPotential.h"
+    "${CMAKE_SOURCE_DIR}/openmmapi/include/LammpsSplineFunction.h")
 add_custom_command(
     OUTPUT "${SWIG_WRAPPER}" "${SWIG_PROXY}"
     COMMAND "${SWIG_EXECUTABLE}" -c++ -python -doxygen -Wall -w302,325,401,451,503

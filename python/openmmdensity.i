@@ -350,3 +350,6 @@ def findCustomDensityForces(system):
     return [CustomDensityForce.cast(system.getForce(i)) for i in range(system.getNumForces())
             if CustomDensityForce.isinstance(system.getForce(i))]
 %}
+
+/* EAM potential files and LAMMPS-exact tables (EAMPotential, LammpsSplineFunction). */
+%include "eam.i"

@@ -2,6 +2,7 @@
 
 #include "internal/DensityExpressions.h"
 #include "internal/KernelFunctions.h"
+#include "LammpsSplineFunction.h"
 #include "lepton/Exception.h"
 #include "lepton/ParsedExpression.h"
 #include "lepton/Parser.h"
@@ -147,7 +148,12 @@ map<string, Lepton::CustomFunction*> DensityExpressions::makeFunctionTable() con
             throw OpenMMException("CustomDensityForce: the tabulated function '" + tableNames[i] +
                                   "' has the name of a built-in kernel");
         }
-        table[tableNames[i]] = createReferenceTabulatedFunction(*(*tables)[i]);
+        // LAMMPS-exact EAM tables have their own Lepton function; everything else OpenMM's.
+        const TabulatedFunction& function = *(*tables)[i];
+        if (dynamic_cast<const LammpsSplineFunction*>(&function) != NULL)
+            table[tableNames[i]] = createLammpsSplineLeptonFunction(function);
+        else
+            table[tableNames[i]] = createReferenceTabulatedFunction(function);
     }
     return table;
 }

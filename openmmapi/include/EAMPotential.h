@@ -1,0 +1,165 @@
+#ifndef OPENMM_DENSITY_EAM_POTENTIAL_H_
+#define OPENMM_DENSITY_EAM_POTENTIAL_H_
+
+/* openmm-density: embedded-atom-method potential files (LAMMPS / NIST formats) as a
+ * CustomDensityForce.
+ * Licensed under the MIT licence (see LICENSE). */
+
+#include "CustomDensityForce.h"
+#include "internal/windowsExportDensity.h"
+#include "openmm/Context.h"
+#include <string>
+#include <vector>
+
+namespace DensityPlugin {
+
+/**
+ * An embedded-atom-method (EAM) potential read from the tabulated file formats of LAMMPS
+ * (and of the NIST Interatomic Potentials Repository):
+ *
+ *  - <b>funcfl</b> (<tt>.eam</tt>, DYNAMO single element, LAMMPS <tt>pair_style eam</tt>):
+ *    F(rho), an effective charge Z(r) and rho(r).  The pair term is
+ *    phi_ij(r) = 27.2 * 0.529 * Z_i(r) Z_j(r) / r (eV, r in Angstrom; the constants are
+ *    LAMMPS' Hartree and Bohr); several funcfl files can be loaded, one element each, and
+ *    their cross pairs use Z_i Z_j, with every table re-sampled onto one grid exactly as
+ *    LAMMPS does (the largest spacings and ranges of the files in use).
+ *  - <b>setfl</b> (<tt>.eam.alloy</tt>, LAMMPS <tt>pair_style eam/alloy</tt>): per element
+ *    F(rho) and rho(r), and r*phi(r) for each pair of elements.
+ *  - <b>Finnis-Sinclair</b> (<tt>.eam.fs</tt>, LAMMPS <tt>pair_style eam/fs</tt>): as setfl
+ *    but with a density function for every ordered pair of elements.
+ *
+ * createForce() turns it into a CustomDensityForce whose particle types are the element
+ * indices (getElements() order), with
+ *     F_a(rho) = 96.48533212 * F_a^file(rho)                 (kJ/mol; 1 eV = 96.48533212 kJ/mol)
+ *     f_ab(r)  = rho_ab^file(10 r)                           (r in nm, 10 r in Angstrom)
+ *     phi_ab(r) = 96.48533212 * [r phi]_ab^file(10 r) / (10 r)
+ * no self density, the file's cutoff, and by default the tables interpolated exactly as
+ * LAMMPS interpolates them (LammpsSplineFunction, including LAMMPS' behaviour beyond the
+ * tables), so that energies and forces agree with LAMMPS to round-off; OpenMM's natural
+ * cubic splines (Continuous1DFunction) are the alternative.  Masses (daltons) come from
+ * the file.  Per-atom energies as LAMMPS' compute pe/atom gives them for EAM come from
+ * CustomDensityForce::getParticleEnergies(), per-atom virials (stresses) from
+ * CustomDensityForce::getParticleVirials().
+ *
+ * Read errors throw an OpenMMException naming the file, the line and what was expected;
+ * truncated tables and non-numeric entries are errors.
+ */
+class OPENMM_EXPORT_DENSITY EAMPotential {
+public:
+    /** The file formats. */
+    enum Format {
+        Funcfl = 0,
+        Setfl = 1,
+        FinnisSinclair = 2
+    };
+    /** kJ/mol per eV (CODATA 2018, as OpenMM's unit system). */
+    static const double KJPerEV;
+    /** Angstrom per nm. */
+    static const double AngstromPerNm;
+
+    /** An empty potential; add files with load(). */
+    EAMPotential();
+    /** Read one file; the format follows from its name (see formatOfPath()). */
+    explicit EAMPotential(const std::string& path);
+    /** Read several funcfl files, one element each (like several LAMMPS pair_coeff lines). */
+    explicit EAMPotential(const std::vector<std::string>& funcflPaths);
+
+    /** The format a file name implies: *.eam.fs -> FinnisSinclair, *.eam.alloy or *.setfl ->
+     * Setfl, otherwise (*.eam, *.funcfl) Funcfl. */
+    static Format formatOfPath(const std::string& path);
+    /**
+     * Read a file (format from its name).  Setfl and Finnis-Sinclair files hold the whole
+     * potential; funcfl files add one element each, named elementName or, by default, the
+     * chemical symbol of the atomic number on the file's second line.  Formats cannot be
+     * mixed.
+     */
+    void load(const std::string& path, const std::string& elementName = "");
+    /** Read a file of the given format. */
+    void load(const std::string& path, Format format, const std::string& elementName = "");
+
+    Format getFormat() const;
+    int getNumElements() const;
+    /** The element names, in file order: the particle types of createForce(). */
+    const std::vector<std::string>& getElements() const;
+    /** The index of an element, or -1. */
+    int getElementIndex(const std::string& element) const;
+    /** The cutoff (nm): the file's, or the largest of the funcfl files' as LAMMPS takes it. */
+    double getCutoff() const;
+    /** The mass of an element (daltons = g/mol), as given by the file. */
+    double getMass(int element) const;
+    std::vector<double> getMasses() const;
+    /** Atomic number, lattice constant (Angstrom) and lattice type given by the file for an element. */
+    int getAtomicNumber(int element) const;
+    double getLatticeConstant(int element) const;
+    const std::string& getLatticeType(int element) const;
+    /** The files read, in order. */
+    const std::vector<std::string>& getFiles() const;
+
+    /**
+     * A CustomDensityForce for particles of the given elements (one name per particle,
+     * e.g. "Cu"; names as in getElements()).  Only elements present get functions; the
+     * caller owns the force.
+     * @param elementOfEachAtom    the element of every particle, in System order
+     * @param lammpsInterpolation  true: LAMMPS' own interpolation (LammpsSplineFunction);
+     *                             false: OpenMM's Continuous1DFunction, with F continued
+     *                             linearly beyond the table (slope of its last interval)
+     * @param method               CutoffPeriodic (default) or CutoffNonPeriodic (NoCutoff is
+     *                             refused: EAM tables end at the cutoff)
+     */
+    CustomDensityForce* createForce(const std::vector<std::string>& elementOfEachAtom, bool lammpsInterpolation = true,
+                                    CustomDensityForce::NonbondedMethod method = CustomDensityForce::CutoffPeriodic) const;
+    /** As createForce(vector<string>, ...) with element indices instead of names. */
+    CustomDensityForce* createForceFromIndices(const std::vector<int>& elementIndexOfEachAtom, bool lammpsInterpolation = true,
+                                               CustomDensityForce::NonbondedMethod method = CustomDensityForce::CutoffPeriodic) const;
+
+    /** How many table evaluations of a force's LammpsSplineFunctions fell outside their
+     * tables (densities above rho_max, mostly) since the force was made or the counts were
+     * reset; 0 for forces without such functions. */
+    static long long getNumOutOfRange(const CustomDensityForce& force);
+    /** Reset the counts of getNumOutOfRange() (and re-arm their one-time warnings). */
+    static void resetOutOfRange(const CustomDensityForce& force);
+
+    /** The tables in LAMMPS' form for a set of elements (what createForce() uses), eV and
+     * Angstrom; for funcfl the grid depends on which elements are in use. */
+    struct Tables {
+        int nrho, nr;
+        double drho, dr, rhomax, cutoff;
+        /** embedding[a]: F_a at rho = k drho. */
+        std::vector<std::vector<double> > embedding;
+        /** density[a][b]: the density a particle of element b gives one of element a, at r = k dr. */
+        std::vector<std::vector<std::vector<double> > > density;
+        /** rphi[a][b]: r * phi_ab(r) at r = k dr (eV Angstrom), symmetric. */
+        std::vector<std::vector<std::vector<double> > > rphi;
+    };
+    /** The tables for the given element indices (entries for other elements are left empty). */
+    Tables getTables(const std::vector<int>& elementsInUse) const;
+
+private:
+    struct Element {
+        std::string name;
+        int atomicNumber;
+        double mass, latticeConstant;
+        std::string latticeType;
+        // funcfl: the file's own grid and tables
+        int nrho, nr;
+        double drho, dr, cutoff;
+        std::vector<double> F, Z, rho;
+    };
+    Format format;
+    bool loaded;
+    std::vector<std::string> files;
+    std::vector<Element> elements;
+    std::vector<std::string> elementNames;
+    // setfl / Finnis-Sinclair: one grid for all
+    int nrho, nr;
+    double drho, dr, cutoff;
+    std::vector<std::vector<double> > F;                   // [a]
+    std::vector<std::vector<std::vector<double> > > rho;   // setfl: [b][0]; fs: [b][a] as in the file (block of b, a-th)
+    std::vector<std::vector<std::vector<double> > > rphi;  // [a][b], a >= b
+    void readFuncfl(const std::string& path, const std::string& elementName);
+    void readSetfl(const std::string& path, bool finnisSinclair);
+};
+
+} // namespace DensityPlugin
+
+#endif
