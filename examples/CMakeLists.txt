@@ -14,3 +14,19 @@ if(OPENMM_DENSITY_BUILD_TESTS)
     enable_testing()
     add_test(NAME example_drop2d COMMAND drop2d --time 20 --quiet)
 endif()
+
+# Smoke runs of the Python examples (short modes), against the build tree's package.
+if(OPENMM_DENSITY_BUILD_TESTS AND OPENMM_DENSITY_BUILD_PYTHON)
+    set(EXAMPLE_PYTHON "${Python3_EXECUTABLE}")
+    if(NOT EXAMPLE_PYTHON)
+        set(EXAMPLE_PYTHON /usr/bin/python3)
+    endif()
+    set(EXAMPLE_ENV "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
+    add_test(NAME example_isomorphism
+             COMMAND ${EXAMPLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/isomorphism.py --N 61 --steps 100
+                     --output ${CMAKE_CURRENT_BINARY_DIR}/output)
+    add_test(NAME example_rayleigh_quick
+             COMMAND ${EXAMPLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/rayleigh_drop.py --quick
+                     --output ${CMAKE_CURRENT_BINARY_DIR}/output)
+    set_tests_properties(example_isomorphism example_rayleigh_quick PROPERTIES ENVIRONMENT "${EXAMPLE_ENV}")
+endif()
