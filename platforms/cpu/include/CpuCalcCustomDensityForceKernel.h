@@ -1,0 +1,122 @@
+#ifndef OPENMM_CPU_CALC_CUSTOM_DENSITY_FORCE_KERNEL_H_
+#define OPENMM_CPU_CALC_CUSTOM_DENSITY_FORCE_KERNEL_H_
+
+/* The CustomDensityForce kernel of OpenMM's CPU platform. */
+
+#include "CpuDensityNeighborList.h"
+#include "CpuDensityPasses.h"
+#include "CpuDensityTables.h"
+#include "CpuEmbeddingTables.h"
+#include "CustomDensityKernels.h"
+#include "CpuPlatform.h"
+#include "internal/DensityExpressions.h"
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace DensityPlugin {
+
+/**
+ * The CPU platform's kernel.  It computes in double precision throughout (positions, tables,
+ * sums, forces), like the Reference kernel, and keeps its two passes; energies agree with the
+ * Reference kernel's to about 1e-12 (relative; the tables' bound is 1e-10 per function value).
+ * What differs is how the work is organised:
+ *
+ *  - a Verlet half list of the pairs closer than cutoff + skin (skin = cutoff / 10), built
+ *    through a cell grid by every thread for its own particles, reused until some particle has
+ *    moved more than skin / 2 or the box has changed; particles are sorted by cell and the
+ *    passes work on a structure-of-arrays copy in that order (cells in Morton order), with
+ *    periodic images resolved by a shift per list segment (no minimum-image arithmetic in the
+ *    loops);
+ *  - f and phi (or r phi) are read from cubic Hermite tables built at the first evaluation and
+ *    rebuilt when a global parameter they use changes (CpuDensityTables: the error is checked
+ *    against exact values at build time to be at most 1e-10 of the functions' magnitude);
+ *    pairs nearer than the table's start or in intervals where the bound is not met (kinks,
+ *    steps), and all pairs when no table is accepted or with NoCutoff, are evaluated exactly
+ *    with Lepton (one copy of the expressions per thread);
+ *  - F(rho) and F'(rho) are read from tables of the densities in use, per type whose particles
+ *    share one weight (CpuEmbeddingTables: same error bound), rebuilt when a density leaves
+ *    their range; otherwise (and in flagged intervals) they are evaluated exactly with Lepton;
+ *  - the pair loops are vectorised by the compiler (AVX-512, AVX2 or SSE2, chosen at run
+ *    time; with AVX-512 and one particle type, loops written with intrinsics that load whole
+ *    table rows and particle records instead of gathering, CpuDensityPassesAvx512.cpp) and
+ *    spread over the CPU platform's thread pool (its Threads property).
+ *
+ * Environment variables (for tests and comparisons): OPENMM_DENSITY_CPU_ISA (generic, avx2,
+ * avx512, avx512-auto), OPENMM_DENSITY_CPU_TABLES=0 (every pair exactly),
+ * OPENMM_DENSITY_CPU_SKIN (the skin as a fraction of the cutoff), OPENMM_DENSITY_CPU_VERBOSE=1
+ * (the table search on stderr).
+ *
+ * Parameter derivatives, densities and particle virials are computed exactly as the Reference
+ * kernel defines them, with the same checks and error messages.
+ */
+class CpuCalcCustomDensityForceKernel : public CalcCustomDensityForceKernel {
+public:
+    CpuCalcCustomDensityForceKernel(std::string name, const OpenMM::Platform& platform, OpenMM::ContextImpl& context);
+    ~CpuCalcCustomDensityForceKernel();
+    void initialize(const OpenMM::System& system, const CustomDensityForce& force) override;
+    double execute(OpenMM::ContextImpl& context, bool includeForces, bool includeEnergy) override;
+    void copyParametersToContext(OpenMM::ContextImpl& context, const CustomDensityForce& force) override;
+    void getDensities(OpenMM::ContextImpl& context, std::vector<double>& densities) override;
+    void getParticleVirials(OpenMM::ContextImpl& context, std::vector<std::vector<double> >& virials) override;
+    /** F(rho_i) + 1/2 sum_j phi_ij for every particle (pairs evaluated exactly). */
+    void getParticleEnergies(OpenMM::ContextImpl& context, std::vector<double>& energies) override;
+    /** How f and phi are evaluated (table grid and error, or why not tabulated). */
+    const std::string& getTableDescription() const {
+        return tableDescription;
+    }
+    /** Bytes this kernel holds, for memory reports. */
+    size_t getMemoryBytes() const;
+    /** Number of neighbour list builds so far. */
+    int getNumListBuilds() const {
+        return numListBuilds;
+    }
+    /** The instruction set of the pair loops in use. */
+    const char* getInstructionSet() const {
+        return passes.name;
+    }
+    /** "key=value" lines describing the kernel that executed last in this process (for tests
+     * and benchmarks; see openmmDensityCpuLastKernelInfo()), or "" if none. */
+    static std::string describeLastKernel();
+private:
+    struct ThreadData;
+    /** Positions, neighbour list, parameters and tables for the current state. */
+    void prepare(OpenMM::ContextImpl& context);
+    /** Pass 1: rho, F and F' of every particle (sorted order); returns sum_i F. */
+    double computeDensities(OpenMM::ContextImpl& context);
+    /** Pass 2: pair forces, phi and (optionally) virials, added to the outputs (System order). */
+    double computePairTerms(std::vector<OpenMM::Vec3>* forces, std::vector<std::vector<double> >* virials);
+    void computeParameterDerivatives(OpenMM::ContextImpl& context);
+    template <class Visit>
+    void forEachPair(int thread, Visit visit);
+    void exactPairDensity(ThreadData& data, int i, int j, double r);
+    void exactPairForce(ThreadData& data, int i, int j, double dx, double dy, double dz, double r2, bool virial);
+    void runThreads(const std::function<void(int)>& body);
+    void refreshParticles();
+    void setEmbeddingWeights();
+    CpuDensity::Particles particleView() const;
+
+    OpenMM::CpuPlatform::PlatformData& cpuData;
+    std::unique_ptr<DensityExpressions> expressions;
+    std::vector<ThreadData> threadData;
+    CpuDensityNeighborList list;
+    CpuDensityTables tables;  // f and phi
+    CpuDensity::PassFunctions passes;
+    CustomDensityForce::NonbondedMethod method;
+    double cutoff = 0, skin = 0;
+    bool includeSelf = true;
+    bool tablesAllowed = true, tablesValid = false, useTables = false, particlesChanged = true;
+    std::string tableDescription;
+    std::vector<double> parameterValues;
+    std::vector<bool> tablesUseParameter;
+    std::vector<double> knotSpacings;  // of tabulated functions of r, for table grids
+    CpuEmbeddingTables embeddingTables;
+    std::vector<bool> embeddingUsesParameter;
+    std::vector<double> sortedWeight, selfDensity, rho, dFdrho;  // sorted order (selfDensity: per type)
+    std::vector<int> sortedType, rank;                            // rank: System index -> sorted index
+    int numListBuilds = 0, numTableBuilds = 0;
+};
+
+} // namespace DensityPlugin
+
+#endif

@@ -1,0 +1,611 @@
+/* The CPU platform's CustomDensityForce kernel: Verlet list, tables, threads, two passes. */
+
+#include "CpuCalcCustomDensityForceKernel.h"
+#include "internal/KernelFunctions.h"
+#include "internal/NeighborSearch.h"
+#include "openmm/OpenMMException.h"
+#include "ReferencePlatform.h"
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <mutex>
+#include <sstream>
+
+using namespace DensityPlugin;
+using namespace DensityPlugin::CpuDensity;
+using namespace OpenMM;
+using std::string;
+using std::vector;
+
+struct CpuCalcCustomDensityForceKernel::ThreadData {
+    std::unique_ptr<DensityExpressions> expressions;
+    vector<double> rho, virial, scratch, derivatives;
+    AlignedDoubles force;  // x, y, z, (unused) per particle
+    vector<NearPair> near;
+    vector<double> rhoMin, rhoMax;  // per type, over the thread's particles
+    double energy = 0;
+    bool notFinite = false;
+    string error;
+};
+
+namespace {
+
+ReferencePlatform::PlatformData& referenceData(ContextImpl& context) {
+    return *reinterpret_cast<ReferencePlatform::PlatformData*>(context.getPlatformData());
+}
+
+void throwNotFinite(const char* what, int particle, double rho) {
+    std::stringstream message;
+    message << "CustomDensityForce: the " << what << " of particle " << particle << " is not finite (rho = " << rho
+            << "); check the embedding and density functions for this density";
+    throw OpenMMException(message.str());
+}
+
+// Whether name occurs in expression as a whole identifier.
+bool mentions(const string& expression, const string& name) {
+    size_t pos = expression.find(name);
+    auto identifierChar = [](char c) { return std::isalnum((unsigned char) c) || c == '_'; };
+    while (pos != string::npos) {
+        size_t end = pos + name.size();
+        if ((pos == 0 || !identifierChar(expression[pos - 1])) && (end >= expression.size() || !identifierChar(expression[end])))
+            return true;
+        pos = expression.find(name, pos + 1);
+    }
+    return false;
+}
+
+const char* environment(const char* name) {
+    const char* value = std::getenv(name);
+    return (value != NULL && value[0] != 0 ? value : NULL);
+}
+
+// The kernel that executed last (diagnostics only).
+std::mutex lastKernelLock;
+const CpuCalcCustomDensityForceKernel* lastKernel = NULL;
+
+} // namespace
+
+CpuCalcCustomDensityForceKernel::CpuCalcCustomDensityForceKernel(string name, const Platform& platform, ContextImpl& context)
+    : CalcCustomDensityForceKernel(name, platform), cpuData(CpuPlatform::getPlatformData(context)) {
+    passes = selectPassFunctions();
+}
+
+CpuCalcCustomDensityForceKernel::~CpuCalcCustomDensityForceKernel() {
+    std::lock_guard<std::mutex> guard(lastKernelLock);
+    if (lastKernel == this)
+        lastKernel = NULL;
+}
+
+string CpuCalcCustomDensityForceKernel::describeLastKernel() {
+    std::lock_guard<std::mutex> guard(lastKernelLock);
+    if (lastKernel == NULL)
+        return "";
+    const CpuCalcCustomDensityForceKernel& k = *lastKernel;
+    std::stringstream s;
+    s << "isa=" << k.passes.name << "\nthreads=" << k.threadData.size() << "\nparticles=" << k.rho.size()
+      << "\ntabulated=" << (k.useTables ? 1 : 0) << "\nlistBuilds=" << k.numListBuilds << "\ntableBuilds=" << k.numTableBuilds
+      << "\nmemoryBytes=" << k.getMemoryBytes() << "\ntables=" << k.tableDescription << "\n";
+    long entries = 0, dummies = 0, segments = 0;
+    int dummy = k.list.getNumParticles();
+    for (const auto& threadList : k.list.getThreadLists()) {
+        entries += threadList.neighbors.size();
+        segments += threadList.segments.size();
+        for (int j : threadList.neighbors)
+            dummies += (j == dummy);
+    }
+    for (int t = 0; t < k.expressions->getNumTypes(); t++)
+        s << "embedding" << t << "=" << k.embeddingTables.describe(t) << "\n";
+    size_t near = 0;
+    for (const ThreadData& data : k.threadData)
+        near += data.near.size();
+    s << "listEntries=" << entries << "\nlistPadding=" << dummies << "\nlistSegments=" << segments << "\nexactPairs=" << near << "\n";
+    if (k.useTables) {
+        Tables t = k.tables.getTables();
+        s << "intervals=" << t.n << "\nrlo=" << t.rlo << "\nerrorRatio=" << k.tables.getErrorRatio()
+          << "\nexactIntervals=" << k.tables.getNumExactIntervals() << "\n";
+    }
+    return s.str();
+}
+
+void CpuCalcCustomDensityForceKernel::initialize(const System& system, const CustomDensityForce& force) {
+    expressions.reset(new DensityExpressions(force));
+    method = force.getNonbondedMethod();
+    cutoff = force.getCutoffDistance();
+    includeSelf = force.getIncludeSelfDensity();
+    // Skin of the Verlet list: cutoff / 10 (OPENMM_DENSITY_CPU_SKIN, a fraction of the cutoff, overrides it).
+    double skinFraction = 0.1;
+    if (environment("OPENMM_DENSITY_CPU_SKIN") != NULL)
+        skinFraction = std::min(1.0, std::max(0.0, std::atof(environment("OPENMM_DENSITY_CPU_SKIN"))));
+    skin = skinFraction * cutoff;
+    // OPENMM_DENSITY_CPU_TABLES=0 evaluates every pair exactly (for testing and comparison).
+    const char* tablesSetting = environment("OPENMM_DENSITY_CPU_TABLES");
+    tablesAllowed = (method != CustomDensityForce::NoCutoff) && !(tablesSetting != NULL && string(tablesSetting) == "0");
+    int numThreads = cpuData.threads.getNumThreads();
+    threadData.resize(numThreads);
+    for (ThreadData& data : threadData)
+        data.expressions.reset(new DensityExpressions(*expressions));
+    const vector<string>& names = expressions->getParameterNames();
+    parameterValues.assign(names.size(), std::nan(""));
+    // Which global parameters the tabulated functions (f and phi of the types present) use.
+    tablesUseParameter.assign(names.size(), false);
+    int numTypes = expressions->getNumTypes();
+    vector<string> tabulated;
+    for (int a = 0; a < numTypes; a++)
+        for (int b = 0; b < numTypes; b++) {
+            tabulated.push_back(force.getDensityFunction(expressions->getType(a), expressions->getType(b)));
+            tabulated.push_back(force.getPairFunction(expressions->getType(a), expressions->getType(b)));
+        }
+    for (const string& expression : tabulated)
+        for (int k = 0; k < (int) names.size(); k++)
+            if (mentions(expression, names[k]))
+                tablesUseParameter[k] = true;
+    knotSpacings = CpuDensityTables::findKnotSpacings(force, tabulated);
+    // The same for the embedding functions and their tables.
+    embeddingUsesParameter.assign(names.size(), false);
+    vector<string> embeddings;
+    for (int a = 0; a < numTypes; a++)
+        embeddings.push_back(force.getEmbeddingFunction(expressions->getType(a)));
+    for (const string& expression : embeddings)
+        for (int k = 0; k < (int) names.size(); k++)
+            if (mentions(expression, names[k]))
+                embeddingUsesParameter[k] = true;
+    embeddingTables.setKnots(findKnots(force, embeddings, "rho"));
+    setEmbeddingWeights();
+    tablesValid = false;
+    particlesChanged = true;
+}
+
+void CpuCalcCustomDensityForceKernel::setEmbeddingWeights() {
+    // F_t is tabulated for a type whose particles all have the same weight.
+    int numTypes = expressions->getNumTypes();
+    const vector<int>& type = expressions->getParticleTypeIndices();
+    const vector<double>& m = expressions->getParticleWeights();
+    vector<double> weight(numTypes, std::nan("")), seen(numTypes, 0.0);
+    for (size_t i = 0; i < type.size(); i++) {
+        if (seen[type[i]] == 0.0)
+            weight[type[i]] = m[i];
+        else if (!(m[i] == weight[type[i]]))
+            weight[type[i]] = INFINITY;
+        seen[type[i]] = 1.0;
+    }
+    for (double& w : weight)
+        if (!tablesAllowed || !std::isfinite(w))
+            w = std::nan("");
+    embeddingTables.setWeights(weight);
+}
+
+void CpuCalcCustomDensityForceKernel::copyParametersToContext(ContextImpl& context, const CustomDensityForce& force) {
+    expressions->updateParticles(force);
+    for (ThreadData& data : threadData)
+        data.expressions->updateParticles(force);
+    setEmbeddingWeights();
+    particlesChanged = true;
+}
+
+void CpuCalcCustomDensityForceKernel::runThreads(const std::function<void(int)>& body) {
+    for (ThreadData& data : threadData)
+        data.error.clear();
+    runOnThreads(cpuData.threads, [&](int thread) {
+        try {
+            clearExpressionError();
+            body(thread);
+        }
+        catch (const std::exception& e) {
+            threadData[thread].error = e.what();
+        }
+    });
+    for (ThreadData& data : threadData)
+        if (!data.error.empty())
+            throw OpenMMException(data.error);
+}
+
+void CpuCalcCustomDensityForceKernel::refreshParticles() {
+    const vector<int>& order = list.getOrder();
+    const vector<int>& type = expressions->getParticleTypeIndices();
+    const vector<double>& m = expressions->getParticleWeights();
+    // Sorted order, plus the dummy particle n that pads the segments (type 0, weight 0, F' 0).
+    int n = order.size();
+    sortedType.assign(n + 1, 0);
+    sortedWeight.assign(n + 1, 0.0);
+    rank.resize(n);
+    for (int k = 0; k < n; k++) {
+        sortedType[k] = type[order[k]];
+        sortedWeight[k] = m[order[k]];
+        rank[order[k]] = k;
+    }
+    list.setWeights(sortedWeight);
+    rho.resize(n);
+    dFdrho.assign(n + 1, 0.0);
+    size_t longest = 0;
+    for (const auto& threadList : list.getThreadLists())
+        longest = std::max(longest, (size_t) threadList.longestSegment);
+    for (ThreadData& data : threadData) {
+        data.rho.resize(n + 1);
+        data.force.resize(4 * (n + 1));
+        data.scratch.resize(9 * longest + 8);
+    }
+    particlesChanged = false;
+}
+
+void CpuCalcCustomDensityForceKernel::prepare(ContextImpl& context) {
+    ReferencePlatform::PlatformData& data = referenceData(context);
+    const vector<Vec3>& positions = *data.positions;
+    const Vec3* box = (method == CustomDensityForce::CutoffPeriodic ? data.periodicBoxVectors : NULL);
+    bool allFinite;
+    bool valid = list.update(positions, box, skin, cpuData.threads, allFinite);
+    if (!allFinite)
+        checkPositionsFinite(positions);  // throws, naming the first particle
+    if (box != NULL)
+        checkCutoffAgainstBox(cutoff, box);
+
+    // Global parameters: into every copy of the expressions; tables rebuilt if they use a changed one.
+    const vector<string>& names = expressions->getParameterNames();
+    for (int k = 0; k < (int) names.size(); k++) {
+        double value = context.getParameter(names[k]);
+        if (!(value == parameterValues[k])) {
+            parameterValues[k] = value;
+            expressions->setParameter(k, value);
+            for (ThreadData& thread : threadData)
+                thread.expressions->setParameter(k, value);
+            if (tablesUseParameter[k])
+                tablesValid = false;
+            if (embeddingUsesParameter[k])
+                embeddingTables.invalidate();
+        }
+    }
+
+    if (!valid) {
+        bool allPairs = (method == CustomDensityForce::NoCutoff);
+        list.build(positions, box, cutoff + skin, allPairs, passes, cpuData.threads);
+        numListBuilds++;
+        particlesChanged = true;
+    }
+    if (particlesChanged)
+        refreshParticles();
+    if (!tablesValid) {
+        useTables = tablesAllowed && tables.build(*expressions, cutoff, knotSpacings, tableDescription);
+        numTableBuilds += (tablesAllowed ? 1 : 0);
+        if (!tablesAllowed)
+            tableDescription = (method == CustomDensityForce::NoCutoff ? "not tabulated (NoCutoff): every pair is evaluated exactly"
+                                                                       : "not tabulated (OPENMM_DENSITY_CPU_TABLES=0): every pair is evaluated exactly");
+        tablesValid = true;
+    }
+}
+
+Particles CpuCalcCustomDensityForceKernel::particleView() const {
+    return Particles{list.x.data(), list.y.data(), list.z.data(), sortedWeight.data(), sortedType.data(), list.getShifts(),
+                     list.xyzm.data()};
+}
+
+template <class Visit>
+void CpuCalcCustomDensityForceKernel::forEachPair(int thread, Visit visit) {
+    const vector<double>& x = list.x;
+    const vector<double>& y = list.y;
+    const vector<double>& z = list.z;
+    const CpuDensityNeighborList::ThreadList& threadList = list.getThreadLists()[thread];
+    if (method == CustomDensityForce::NoCutoff) {
+        int n = list.getNumParticles();
+        for (int i = threadList.rowBegin; i < threadList.rowEnd; i++)
+            for (int j = i + 1; j < n; j++) {
+                double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+                visit(i, j, dx, dy, dz, dx * dx + dy * dy + dz * dz);
+            }
+        return;
+    }
+    double cutoff2 = cutoff * cutoff;
+    const double* shifts = list.getShifts();
+    for (const Segment& segment : threadList.segments) {
+        int i = segment.i;
+        const double* s = shifts + 3 * segment.shift;
+        double xi = x[i] + s[0], yi = y[i] + s[1], zi = z[i] + s[2];
+        for (int k = segment.start; k < segment.end; k++) {
+            int j = threadList.neighbors[k];
+            double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            double r2 = dx * dx + dy * dy + dz * dz;
+            if (r2 < cutoff2)
+                visit(i, j, dx, dy, dz, r2);
+        }
+    }
+}
+
+void CpuCalcCustomDensityForceKernel::exactPairDensity(ThreadData& data, int i, int j, double r) {
+    double derivative;
+    data.rho[i] += sortedWeight[j] * data.expressions->density(sortedType[i], sortedType[j], r, derivative);
+    data.rho[j] += sortedWeight[i] * data.expressions->density(sortedType[j], sortedType[i], r, derivative);
+}
+
+void CpuCalcCustomDensityForceKernel::exactPairForce(ThreadData& data, int i, int j, double dx, double dy, double dz,
+                                                     double r2, bool virial) {
+    DensityExpressions& e = *data.expressions;
+    int ti = sortedType[i], tj = sortedType[j];
+    double r = std::sqrt(r2), dfij, dfji;
+    e.density(ti, tj, r, dfij);
+    e.density(tj, ti, r, dfji);
+    double dEdr = dFdrho[i] * sortedWeight[j] * dfij + dFdrho[j] * sortedWeight[i] * dfji;
+    if (e.hasPair(ti, tj)) {
+        double dphidr;
+        data.energy += e.pair(ti, tj, r, dphidr);
+        dEdr += dphidr;
+    }
+    if (r == 0.0)
+        return;  // coincident particles: no direction, no force
+    double scale = -dEdr / r;
+    double f[3] = {scale * dx, scale * dy, scale * dz};
+    for (int k = 0; k < 3; k++) {
+        data.force[4 * i + k] += f[k];
+        data.force[4 * j + k] -= f[k];
+    }
+    if (virial) {
+        double half = 0.5 * scale;
+        double w[6] = {half * dx * dx, half * dy * dy, half * dz * dz, half * dx * dy, half * dx * dz, half * dy * dz};
+        for (int k = 0; k < 6; k++) {
+            data.virial[6 * i + k] += w[k];
+            data.virial[6 * j + k] += w[k];
+        }
+    }
+}
+
+double CpuCalcCustomDensityForceKernel::computeDensities(ContextImpl& context) {
+    prepare(context);
+    int numTypes = expressions->getNumTypes();
+    selfDensity.assign(numTypes, 0.0);
+    if (includeSelf) {
+        clearExpressionError();
+        double derivative;
+        for (int t = 0; t < numTypes; t++)
+            selfDensity[t] = expressions->density(t, t, 0.0, derivative);
+        throwIfExpressionError("CustomDensityForce (density function)");
+    }
+    // Pass 1 over the pairs, each thread into its own buffer.
+    Particles particles = particleView();
+    Tables table = tables.getTables();
+    const auto& lists = list.getThreadLists();
+    runThreads([&](int thread) {
+        ThreadData& data = threadData[thread];
+        const CpuDensityNeighborList::ThreadList& threadList = lists[thread];
+        std::fill(data.rho.begin() + threadList.low, data.rho.begin() + threadList.high, 0.0);
+        data.near.clear();
+        if (useTables) {
+            passes.density(particles, table, threadList.segments.data(), threadList.segments.size(),
+                           threadList.neighbors.data(), data.rho.data(), data.scratch.data(), data.near);
+            for (const NearPair& pair : data.near) {
+                const double* s = particles.shifts + 3 * pair.shift;
+                double dx = list.x[pair.i] + s[0] - list.x[pair.j], dy = list.y[pair.i] + s[1] - list.y[pair.j],
+                       dz = list.z[pair.i] + s[2] - list.z[pair.j];
+                exactPairDensity(data, pair.i, pair.j, std::sqrt(dx * dx + dy * dy + dz * dz));
+            }
+        }
+        else
+            forEachPair(thread, [&](int i, int j, double dx, double dy, double dz, double r2) {
+                exactPairDensity(data, i, j, std::sqrt(r2));
+            });
+        throwIfExpressionError("CustomDensityForce (density function)");
+    });
+    // Sum the buffers; F(rho) and F'(rho) for each thread's share of the particles (from the
+    // embedding tables where they cover rho, else exactly), and the range of rho per type.
+    runThreads([&](int thread) {
+        ThreadData& data = threadData[thread];
+        data.energy = 0.0;
+        data.notFinite = false;
+        data.rhoMin.assign(numTypes, INFINITY);
+        data.rhoMax.assign(numTypes, -INFINITY);
+        for (int k = list.first(thread); k < list.first(thread + 1); k++) {
+            const int type = sortedType[k];
+            double sum = (includeSelf ? sortedWeight[k] * selfDensity[type] : 0.0);
+            for (int t = 0; t < (int) lists.size(); t++)
+                if (k >= lists[t].low && k < lists[t].high)
+                    sum += threadData[t].rho[k];
+            rho[k] = sum;
+            if (!std::isfinite(sum)) {
+                data.notFinite = true;
+                continue;
+            }
+            data.rhoMin[type] = std::min(data.rhoMin[type], sum);
+            data.rhoMax[type] = std::max(data.rhoMax[type], sum);
+            double energy;
+            if (!embeddingTables.evaluate(type, sum, energy, dFdrho[k]))
+                energy = data.expressions->embedding(type, sum, sortedWeight[k], dFdrho[k]);
+            if (!std::isfinite(energy) || !std::isfinite(dFdrho[k]))
+                data.notFinite = true;
+            data.energy += energy;
+        }
+        throwIfExpressionError("CustomDensityForce (embedding function)");
+    });
+    // New embedding tables where densities left the range of the current ones.
+    for (int t = 0; t < numTypes; t++) {
+        double low = INFINITY, high = -INFINITY;
+        for (const ThreadData& data : threadData) {
+            low = std::min(low, data.rhoMin[t]);
+            high = std::max(high, data.rhoMax[t]);
+        }
+        if (low <= high && embeddingTables.wantsTable(t, low, high))
+            embeddingTables.build(*expressions, t, low, high);
+    }
+    bool notFinite = false;
+    double energy = 0.0;
+    for (const ThreadData& data : threadData) {
+        notFinite |= data.notFinite;
+        energy += data.energy;
+    }
+    if (notFinite) {
+        // Report the first such particle in the System's order, as the Reference kernel does.
+        const vector<int>& order = list.getOrder();
+        for (int i = 0; i < (int) order.size(); i++) {
+            int k = rank[i];
+            if (!std::isfinite(rho[k]))
+                throwNotFinite("density", i, rho[k]);
+            double derivative;
+            double e = expressions->embedding(sortedType[k], rho[k], sortedWeight[k], derivative);
+            if (!std::isfinite(e) || !std::isfinite(derivative))
+                throwNotFinite("embedding energy (or its derivative)", i, rho[k]);
+        }
+    }
+    return energy;
+}
+
+double CpuCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* forces, vector<vector<double> >* virials) {
+    bool virial = (virials != NULL);
+    int n = rho.size();
+    Particles particles = particleView();
+    Tables table = tables.getTables();
+    const auto& lists = list.getThreadLists();
+    runThreads([&](int thread) {
+        ThreadData& data = threadData[thread];
+        const CpuDensityNeighborList::ThreadList& threadList = lists[thread];
+        std::fill(data.force.data() + 4 * threadList.low, data.force.data() + 4 * threadList.high, 0.0);
+        if (virial) {
+            data.virial.resize(6 * (n + 1));
+            std::fill(data.virial.begin() + 6 * threadList.low, data.virial.begin() + 6 * threadList.high, 0.0);
+        }
+        data.energy = 0.0;
+        if (useTables) {
+            data.energy = passes.force(particles, table, threadList.segments.data(), threadList.segments.size(),
+                                       threadList.neighbors.data(), dFdrho.data(), data.force.data(),
+                                       virial ? data.virial.data() : NULL, data.scratch.data());
+            for (const NearPair& pair : data.near) {
+                const double* s = particles.shifts + 3 * pair.shift;
+                double dx = list.x[pair.i] + s[0] - list.x[pair.j], dy = list.y[pair.i] + s[1] - list.y[pair.j],
+                       dz = list.z[pair.i] + s[2] - list.z[pair.j];
+                exactPairForce(data, pair.i, pair.j, dx, dy, dz, dx * dx + dy * dy + dz * dz, virial);
+            }
+        }
+        else
+            forEachPair(thread, [&](int i, int j, double dx, double dy, double dz, double r2) {
+                exactPairForce(data, i, j, dx, dy, dz, r2, virial);
+            });
+        throwIfExpressionError("CustomDensityForce (pair function)");
+    });
+    const vector<int>& order = list.getOrder();
+    runThreads([&](int thread) {
+        for (int k = list.first(thread); k < list.first(thread + 1); k++) {
+            double f[3] = {0, 0, 0}, w[6] = {0, 0, 0, 0, 0, 0};
+            for (int t = 0; t < (int) lists.size(); t++)
+                if (k >= lists[t].low && k < lists[t].high) {
+                    const ThreadData& data = threadData[t];
+                    for (int c = 0; c < 3; c++)
+                        f[c] += data.force[4 * k + c];
+                    if (virial)
+                        for (int c = 0; c < 6; c++)
+                            w[c] += data.virial[6 * k + c];
+                }
+            if (forces != NULL)
+                (*forces)[order[k]] += Vec3(f[0], f[1], f[2]);
+            if (virial)
+                for (int c = 0; c < 6; c++)
+                    (*virials)[order[k]][c] += w[c];
+        }
+    });
+    double energy = 0.0;
+    for (const ThreadData& data : threadData)
+        energy += data.energy;
+    return energy;
+}
+
+void CpuCalcCustomDensityForceKernel::computeParameterDerivatives(ContextImpl& context) {
+    // dE/dp = sum_i [dF_i/dp + F'(rho_i) drho_i/dp] + sum_pairs dphi/dp, evaluated exactly.
+    int numDerivatives = expressions->getNumDerivatives();
+    if (numDerivatives == 0)
+        return;
+    runThreads([&](int thread) {
+        ThreadData& data = threadData[thread];
+        DensityExpressions& e = *data.expressions;
+        data.derivatives.assign(numDerivatives, 0.0);
+        double* out = data.derivatives.data();
+        for (int k = list.first(thread); k < list.first(thread + 1); k++) {
+            e.addEmbeddingParameterDerivatives(sortedType[k], rho[k], sortedWeight[k], 1.0, out);
+            if (includeSelf)
+                e.addDensityParameterDerivatives(sortedType[k], sortedType[k], 0.0, dFdrho[k] * sortedWeight[k], out);
+        }
+        forEachPair(thread, [&](int i, int j, double dx, double dy, double dz, double r2) {
+            double r = std::sqrt(r2);
+            int ti = sortedType[i], tj = sortedType[j];
+            e.addDensityParameterDerivatives(ti, tj, r, dFdrho[i] * sortedWeight[j], out);
+            e.addDensityParameterDerivatives(tj, ti, r, dFdrho[j] * sortedWeight[i], out);
+            if (e.hasPair(ti, tj))
+                e.addPairParameterDerivatives(ti, tj, r, out);
+        });
+        throwIfExpressionError("CustomDensityForce (parameter derivatives)");
+    });
+    std::map<string, double>& out = *referenceData(context).energyParameterDerivatives;
+    for (int k = 0; k < numDerivatives; k++) {
+        double sum = 0.0;
+        for (const ThreadData& data : threadData)
+            sum += data.derivatives[k];
+        out[expressions->getDerivativeNames()[k]] += sum;
+    }
+}
+
+double CpuCalcCustomDensityForceKernel::execute(ContextImpl& context, bool includeForces, bool includeEnergy) {
+    {
+        std::lock_guard<std::mutex> guard(lastKernelLock);
+        lastKernel = this;
+    }
+    double energy = computeDensities(context);
+    energy += computePairTerms(includeForces ? referenceData(context).forces : NULL, NULL);
+    computeParameterDerivatives(context);
+    if (includeEnergy && !std::isfinite(energy))
+        throw OpenMMException("CustomDensityForce: the energy is not finite");
+    return energy;
+}
+
+void CpuCalcCustomDensityForceKernel::getDensities(ContextImpl& context, vector<double>& densities) {
+    computeDensities(context);
+    densities.resize(rho.size());
+    for (int i = 0; i < (int) rho.size(); i++)
+        densities[i] = rho[rank[i]];
+}
+
+void CpuCalcCustomDensityForceKernel::getParticleVirials(ContextImpl& context, vector<vector<double> >& virials) {
+    computeDensities(context);
+    virials.assign(rho.size(), vector<double>(6, 0.0));
+    computePairTerms(NULL, &virials);
+    for (ThreadData& data : threadData) {
+        data.virial.clear();
+        data.virial.shrink_to_fit();
+    }
+}
+
+void CpuCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& context, vector<double>& energies) {
+    computeDensities(context);
+    const auto& lists = list.getThreadLists();
+    // Half of each phi to either particle, in the threads' density buffers.
+    runThreads([&](int thread) {
+        ThreadData& data = threadData[thread];
+        DensityExpressions& e = *data.expressions;
+        std::fill(data.rho.begin() + lists[thread].low, data.rho.begin() + lists[thread].high, 0.0);
+        forEachPair(thread, [&](int i, int j, double dx, double dy, double dz, double r2) {
+            if (e.hasPair(sortedType[i], sortedType[j])) {
+                double derivative;
+                double half = 0.5 * e.pair(sortedType[i], sortedType[j], std::sqrt(r2), derivative);
+                data.rho[i] += half;
+                data.rho[j] += half;
+            }
+        });
+        throwIfExpressionError("CustomDensityForce (pair function)");
+    });
+    energies.resize(rho.size());
+    const vector<int>& order = list.getOrder();
+    runThreads([&](int thread) {
+        DensityExpressions& e = *threadData[thread].expressions;
+        for (int k = list.first(thread); k < list.first(thread + 1); k++) {
+            double derivative;
+            double sum = e.embedding(sortedType[k], rho[k], sortedWeight[k], derivative);
+            for (int t = 0; t < (int) lists.size(); t++)
+                if (k >= lists[t].low && k < lists[t].high)
+                    sum += threadData[t].rho[k];
+            energies[order[k]] = sum;
+        }
+        throwIfExpressionError("CustomDensityForce (embedding function)");
+    });
+}
+
+size_t CpuCalcCustomDensityForceKernel::getMemoryBytes() const {
+    size_t bytes = list.getMemoryBytes() + tables.getMemoryBytes() + embeddingTables.getMemoryBytes();
+    bytes += (sortedWeight.capacity() + rho.capacity() + dFdrho.capacity()) * sizeof(double);
+    bytes += (sortedType.capacity() + rank.capacity()) * sizeof(int);
+    for (const ThreadData& data : threadData)
+        bytes += (data.rho.capacity() + data.virial.capacity() + data.scratch.capacity()) * sizeof(double) + data.force.capacityBytes() +
+                 data.near.capacity() * sizeof(NearPair);
+    return bytes;
+}

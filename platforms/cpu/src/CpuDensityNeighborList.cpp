@@ -1,0 +1,320 @@
+/* The CPU kernel's Verlet list: cell binning, sorting, per-thread half lists with shifts. */
+
+#include "CpuDensityNeighborList.h"
+#include <algorithm>
+#include <cmath>
+
+using namespace DensityPlugin;
+using namespace DensityPlugin::CpuDensity;
+using OpenMM::ThreadPool;
+using OpenMM::Vec3;
+using std::vector;
+
+namespace {
+
+// Index of the image shift -(m0 a + m1 b + m2 c), m in {-1, 0, 1}^3; 13 is no shift.
+inline int shiftIndex(int m0, int m1, int m2) {
+    return 13 + m0 + 3 * m1 + 9 * m2;
+}
+
+// The 13 cell offsets of a half stencil: each unordered pair of neighbouring cells once.
+struct Offset {
+    int x, y, z;
+};
+const Offset forwardOffsets[13] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1}, {0, -1, 1}, {1, -1, 1},
+                                   {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},  {-1, 1, 1}, {0, 1, 1},   {1, 1, 1}};
+
+// Number of cells along each axis for the given widths: no cell narrower than size, and not
+// many more cells than particles.
+void chooseCells(const double* widths, double size, int numParticles, int* cells) {
+    while (true) {
+        double total = 1;
+        for (int k = 0; k < 3; k++) {
+            cells[k] = std::max(1, (int) std::min(std::floor(widths[k] / size), 1e6));
+            total *= cells[k];
+        }
+        if (total <= 2.0 * numParticles + 8)
+            return;
+        size *= 1.25;
+    }
+}
+
+} // namespace
+
+void CpuDensityNeighborList::sortIntoCells(const vector<Vec3>& positions, const Vec3* box, double radius, bool allPairs) {
+    int n = positions.size();
+    vector<int> cellOfParticle(n);
+    vector<Vec3> wrap(n, Vec3());
+    if (allPairs || n == 0) {
+        cells[0] = cells[1] = cells[2] = 1;
+        std::fill(cellOfParticle.begin(), cellOfParticle.end(), 0);
+    }
+    else if (box != NULL) {
+        // Perpendicular widths of the box: V / |cross product of the other two vectors|.
+        double volume = box[0][0] * box[1][1] * box[2][2];
+        double widths[3] = {volume / std::sqrt(box[1].cross(box[2]).dot(box[1].cross(box[2]))),
+                            volume / std::sqrt(box[0].cross(box[2]).dot(box[0].cross(box[2]))),
+                            volume / std::sqrt(box[0].cross(box[1]).dot(box[0].cross(box[1])))};
+        chooseCells(widths, radius, n, cells);
+        for (int i = 0; i < n; i++) {
+            // Fractional coordinates in OpenMM's reduced (lower triangular) box.
+            const Vec3& p = positions[i];
+            double s[3];
+            s[2] = p[2] / box[2][2];
+            s[1] = (p[1] - s[2] * box[2][1]) / box[1][1];
+            s[0] = (p[0] - s[1] * box[1][0] - s[2] * box[2][0]) / box[0][0];
+            int index = 0;
+            for (int k = 2; k >= 0; k--) {
+                double image = std::floor(s[k]);
+                wrap[i] -= box[k] * image;
+                int c = std::min(std::max((int) ((s[k] - image) * cells[k]), 0), cells[k] - 1);
+                index = index * cells[k] + c;
+            }
+            cellOfParticle[i] = index;
+        }
+    }
+    else {
+        Vec3 low = positions[0], high = positions[0];
+        for (const Vec3& p : positions)
+            for (int k = 0; k < 3; k++) {
+                low[k] = std::min(low[k], p[k]);
+                high[k] = std::max(high[k], p[k]);
+            }
+        double widths[3] = {high[0] - low[0], high[1] - low[1], high[2] - low[2]};
+        chooseCells(widths, radius, n, cells);
+        for (int i = 0; i < n; i++) {
+            int index = 0;
+            for (int k = 2; k >= 0; k--) {
+                double width = widths[k] / cells[k];
+                int c = (width > 0 ? (int) ((positions[i][k] - low[k]) / width) : 0);
+                c = std::min(std::max(c, 0), cells[k] - 1);
+                index = index * cells[k] + c;
+            }
+            cellOfParticle[i] = index;
+        }
+    }
+    // Cells in Morton (Z-curve) order, so that neighbouring cells, and the particles of a
+    // neighbourhood, sit close together in memory; then a counting sort by that order.
+    int numCells = cells[0] * cells[1] * cells[2];
+    vector<std::pair<unsigned long long, int> > codes(numCells);
+    for (int c = 0; c < numCells; c++) {
+        unsigned long long code = 0;
+        int coordinate[3] = {c % cells[0], (c / cells[0]) % cells[1], c / (cells[0] * cells[1])};
+        for (int bit = 0; bit < 21; bit++)
+            for (int k = 0; k < 3; k++)
+                code |= (unsigned long long) ((coordinate[k] >> bit) & 1) << (3 * bit + k);
+        codes[c] = std::make_pair(code, c);
+    }
+    std::sort(codes.begin(), codes.end());
+    cellRank.resize(numCells);
+    for (int r = 0; r < numCells; r++)
+        cellRank[codes[r].second] = r;
+    cellStart.assign(numCells + 1, 0);
+    for (int i = 0; i < n; i++)
+        cellStart[cellRank[cellOfParticle[i]] + 1]++;
+    for (int c = 0; c < numCells; c++)
+        cellStart[c + 1] += cellStart[c];
+    vector<int> fill(cellStart.begin(), cellStart.end() - 1);
+    order.resize(n);
+    cellOf.resize(n);
+    wrapX.resize(n);
+    wrapY.resize(n);
+    wrapZ.resize(n);
+    for (int i = 0; i < n; i++) {
+        int k = fill[cellRank[cellOfParticle[i]]]++;
+        order[k] = i;
+        cellOf[k] = cellOfParticle[i];
+        wrapX[k] = wrap[i][0];
+        wrapY[k] = wrap[i][1];
+        wrapZ[k] = wrap[i][2];
+    }
+}
+
+void CpuDensityNeighborList::buildThread(int thread, const Vec3* box, double radius, bool allPairs, const PassFunctions& passes) {
+    const int padding = passes.width;
+    ThreadList& list = lists[thread];
+    list.segments.clear();
+    list.neighbors.clear();
+    list.longestSegment = 0;
+    int begin = first(thread), end = first(thread + 1);
+    list.low = begin;
+    list.high = end;
+    if (allPairs) {
+        // Row i has n - 1 - i pairs: split the triangle into equal areas.
+        int n = order.size();
+        auto row = [&](int t) { return t == numThreads ? n : (int) (n - n * std::sqrt(1.0 - (double) t / numThreads)); };
+        list.rowBegin = row(thread);
+        list.rowEnd = row(thread + 1);
+        list.low = list.rowBegin;
+        list.high = n;
+        return;
+    }
+    bool periodic = (box != NULL);
+    double radius2 = radius * radius;
+    vector<int> byShift[27];
+    int used[27], numUsed;
+    for (int i = begin; i < end; i++) {
+        int cell = cellOf[i];
+        int cx = cell % cells[0], cy = (cell / cells[0]) % cells[1], cz = cell / (cells[0] * cells[1]);
+        numUsed = 0;
+        // The other particles of the same cell (later in the sorted order), then the 13 forward cells.
+        for (int o = -1; o < 13; o++) {
+            int c[3] = {cx, cy, cz}, m[3] = {0, 0, 0};
+            int from;
+            if (o >= 0) {
+                c[0] += forwardOffsets[o].x;
+                c[1] += forwardOffsets[o].y;
+                c[2] += forwardOffsets[o].z;
+                bool inside = true;
+                for (int k = 0; k < 3; k++) {
+                    m[k] = (c[k] < 0 ? -1 : (c[k] >= cells[k] ? 1 : 0));
+                    c[k] -= m[k] * cells[k];
+                    inside &= (m[k] == 0);
+                }
+                if (!periodic && !inside)
+                    continue;
+            }
+            int other = cellRank[(c[2] * cells[1] + c[1]) * cells[0] + c[0]];
+            from = (o < 0 ? i + 1 : cellStart[other]);
+            int shift = shiftIndex(m[0], m[1], m[2]);
+            const double* s = shifts + 3 * shift;
+            double xi = x[i] + s[0], yi = y[i] + s[1], zi = z[i] + s[2];
+            vector<int>& bucket = byShift[shift];
+            size_t before = bucket.size();
+            int to = cellStart[other + 1];
+            if (to <= from)
+                continue;
+            bucket.resize(before + (to - from));
+            int found = passes.select(x.data(), y.data(), z.data(), from, to, xi, yi, zi, radius2, i, bucket.data() + before);
+            bucket.resize(before + found);
+            if (before == 0 && found > 0)
+                used[numUsed++] = shift;
+        }
+        std::sort(used, used + numUsed);
+        for (int u = 0; u < numUsed; u++) {
+            vector<int>& bucket = byShift[used[u]];
+            for (int j : bucket) {
+                list.low = std::min(list.low, j);
+                list.high = std::max(list.high, j + 1);
+            }
+            int dummy = order.size();
+            while (bucket.size() % padding != 0) {
+                bucket.push_back(dummy);
+                list.high = dummy + 1;
+            }
+            Segment segment{i, used[u], (int) list.neighbors.size(), (int) (list.neighbors.size() + bucket.size())};
+            list.neighbors.insert(list.neighbors.end(), bucket.begin(), bucket.end());
+            list.segments.push_back(segment);
+            list.longestSegment = std::max(list.longestSegment, (int) bucket.size());
+            bucket.clear();
+        }
+    }
+}
+
+void CpuDensityNeighborList::build(const vector<Vec3>& positions, const Vec3* box, double radius, bool allPairs,
+                                   const PassFunctions& passes, ThreadPool& threads) {
+    numThreads = threads.getNumThreads();
+    sortIntoCells(positions, box, radius, allPairs);
+    for (int m2 = -1; m2 <= 1; m2++)
+        for (int m1 = -1; m1 <= 1; m1++)
+            for (int m0 = -1; m0 <= 1; m0++) {
+                Vec3 s;
+                if (box != NULL)
+                    s = -(box[0] * m0 + box[1] * m1 + box[2] * m2);
+                double* out = shifts + 3 * shiftIndex(m0, m1, m2);
+                out[0] = s[0];
+                out[1] = s[1];
+                out[2] = s[2];
+            }
+    int n = positions.size();
+    // Particle n is the dummy that pads segments: far from everything, so never within the cutoff.
+    x.resize(n + 1);
+    y.resize(n + 1);
+    z.resize(n + 1);
+    x[n] = y[n] = z[n] = 1e30;
+    if (xyzm.size() != 4 * (size_t) (n + 1)) {
+        xyzm.resize(4 * (n + 1));
+        for (size_t k = 0; k < xyzm.size(); k++)
+            xyzm[k] = 0.0;
+    }
+    for (int k = 0; k < 3; k++)
+        xyzm[4 * n + k] = 1e30;
+    copyPositions(positions, threads);
+    lists.resize(numThreads);
+    runOnThreads(threads, [&](int thread) { buildThread(thread, box, radius, allPairs, passes); });
+    builtPositions = positions;
+    builtPeriodic = (box != NULL);
+    for (int k = 0; k < 3; k++)
+        builtBox[k] = (box != NULL ? box[k] : Vec3());
+    built = true;
+}
+
+bool CpuDensityNeighborList::update(const vector<Vec3>& positions, const Vec3* box, double skin, ThreadPool& threads,
+                                    bool& allFinite) {
+    int n = positions.size();
+    int numThreads = threads.getNumThreads();
+    vector<double> largest(numThreads, 0.0);
+    vector<char> finite(numThreads, 1);
+    bool sameSize = built && n == (int) builtPositions.size();
+    runOnThreads(threads, [&](int thread) {
+        int begin = (int) ((long long) n * thread / numThreads), end = (int) ((long long) n * (thread + 1) / numThreads);
+        double most = 0.0;
+        bool ok = true;
+        double* aos = xyzm.data();
+        for (int k = begin; k < end; k++) {
+            // In sorted order when the list exists (copying on the way), else in System order.
+            int i = (sameSize ? order[k] : k);
+            const Vec3& p = positions[i];
+            ok &= std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+            if (sameSize) {
+                Vec3 d = p - builtPositions[i];
+                most = std::max(most, d.dot(d));
+                x[k] = aos[4 * k] = p[0] + wrapX[k];
+                y[k] = aos[4 * k + 1] = p[1] + wrapY[k];
+                z[k] = aos[4 * k + 2] = p[2] + wrapZ[k];
+            }
+        }
+        largest[thread] = most;
+        finite[thread] = ok;
+    });
+    allFinite = std::find(finite.begin(), finite.end(), 0) == finite.end();
+    if (!sameSize || builtPeriodic != (box != NULL))
+        return false;
+    if (box != NULL)
+        for (int k = 0; k < 3; k++)
+            if (!(box[k] == builtBox[k]))
+                return false;
+    double limit = 0.25 * skin * skin;
+    for (double d : largest)
+        if (!(d <= limit))
+            return false;
+    return true;
+}
+
+void CpuDensityNeighborList::copyPositions(const vector<Vec3>& positions, ThreadPool& threads) {
+    int n = order.size(), numThreads = threads.getNumThreads();
+    runOnThreads(threads, [&](int thread) {
+        int begin = (int) ((long long) n * thread / numThreads), end = (int) ((long long) n * (thread + 1) / numThreads);
+        double* aos = xyzm.data();
+        for (int k = begin; k < end; k++) {
+            const Vec3& p = positions[order[k]];
+            x[k] = aos[4 * k] = p[0] + wrapX[k];
+            y[k] = aos[4 * k + 1] = p[1] + wrapY[k];
+            z[k] = aos[4 * k + 2] = p[2] + wrapZ[k];
+        }
+    });
+}
+
+void CpuDensityNeighborList::setWeights(const vector<double>& sortedWeights) {
+    for (size_t k = 0; k < sortedWeights.size(); k++)
+        xyzm[4 * k + 3] = sortedWeights[k];
+}
+
+size_t CpuDensityNeighborList::getMemoryBytes() const {
+    size_t bytes = (x.capacity() + y.capacity() + z.capacity() + wrapX.capacity() + wrapY.capacity() + wrapZ.capacity()) * sizeof(double);
+    bytes += (order.capacity() + cellOf.capacity() + cellStart.capacity() + cellRank.capacity()) * sizeof(int);
+    bytes += builtPositions.capacity() * sizeof(Vec3) + xyzm.capacityBytes();
+    for (const ThreadList& list : lists)
+        bytes += list.segments.capacity() * sizeof(Segment) + list.neighbors.capacity() * sizeof(int);
+    return bytes;
+}

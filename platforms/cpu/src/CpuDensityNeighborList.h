@@ -1,0 +1,102 @@
+#ifndef OPENMM_CPU_DENSITY_NEIGHBOR_LIST_H_
+#define OPENMM_CPU_DENSITY_NEIGHBOR_LIST_H_
+
+/* The CPU kernel's Verlet list: a half list (each pair once) of the pairs closer than
+ * cutoff + skin, built through a cell grid and reused until some particle has moved more
+ * than skin / 2 (or the periodic box has changed). */
+
+#include "CpuDensityPasses.h"
+#include "openmm/Vec3.h"
+#include "openmm/internal/ThreadPool.h"
+#include <functional>
+#include <vector>
+
+namespace DensityPlugin {
+
+/** Run body(thread) on every thread of the pool (on the calling thread if there is just one). */
+inline void runOnThreads(OpenMM::ThreadPool& threads, const std::function<void(int)>& body) {
+    if (threads.getNumThreads() == 1) {
+        body(0);
+        return;
+    }
+    threads.execute([&](OpenMM::ThreadPool& pool, int thread) { body(thread); });
+    threads.waitForThreads();
+}
+
+/**
+ * Particles are sorted by cell (for locality); everything the passes see is in that order.
+ * In a periodic box the list is built after wrapping every particle into the box, and each
+ * pair is stored with the lattice shift that makes it the minimum image, so that the pair
+ * loops need no minimum-image arithmetic: particle k (sorted) is at
+ * positions[order[k]] + wrap[k], and a segment's shift is added to its particle i.
+ * Thread t owns the particles [first(t), first(t+1)) and the segments listing their pairs.
+ */
+class CpuDensityNeighborList {
+public:
+    struct ThreadList {
+        std::vector<CpuDensity::Segment> segments;
+        std::vector<int> neighbors;
+        int low = 0, high = 0;      // every particle a segment touches lies in [low, high)
+        int longestSegment = 0;
+        int rowBegin = 0, rowEnd = 0;   // all pairs: this thread visits (i, j > i) for i in [rowBegin, rowEnd)
+    };
+    /**
+     * Build the list of pairs closer than radius.  box is NULL for a non-periodic system.
+     * With allPairs (no cutoff) nothing is listed: each thread visits the pairs (i, j > i) of
+     * its rows, chosen so that the threads get equal numbers of pairs, in System order.
+     * Every segment is padded to a multiple of passes.width (the vector width of the pair loops)
+     * with the dummy particle N, which sits far from everything (x, y, z have N + 1 entries).
+     */
+    void build(const std::vector<OpenMM::Vec3>& positions, const OpenMM::Vec3* box, double radius, bool allPairs,
+               const CpuDensity::PassFunctions& passes, OpenMM::ThreadPool& threads);
+    /** Whether the list is still valid for new positions (built, same box, nobody moved more
+     * than skin / 2); if so, the positions are copied in (x, y, z, xyzm) on the way.  Also
+     * reports whether every coordinate is finite. */
+    bool update(const std::vector<OpenMM::Vec3>& positions, const OpenMM::Vec3* box, double skin,
+                OpenMM::ThreadPool& threads, bool& allFinite);
+    /** Copy positions into the sorted, wrapped structure-of-arrays x, y, z (and xyzm). */
+    void copyPositions(const std::vector<OpenMM::Vec3>& positions, OpenMM::ThreadPool& threads);
+    /** Set the weights (sorted order, N + 1 with the dummy's 0) in the fourth entries of xyzm. */
+    void setWeights(const std::vector<double>& sortedWeights);
+    int getNumParticles() const {
+        return order.size();
+    }
+    /** first(t): the first sorted particle of thread t (first(numThreads) = N). */
+    int first(int thread) const {
+        return (int) ((long long) order.size() * thread / numThreads);
+    }
+    /** Sorted index -> the particle's index in the System. */
+    const std::vector<int>& getOrder() const {
+        return order;
+    }
+    const std::vector<ThreadList>& getThreadLists() const {
+        return lists;
+    }
+    const double* getShifts() const {
+        return shifts;
+    }
+    /** Bytes held (capacity), for memory reports. */
+    size_t getMemoryBytes() const;
+    std::vector<double> x, y, z;
+    CpuDensity::AlignedDoubles xyzm;  // (x, y, z, m) per sorted particle, the dummy N included
+    std::vector<int> order;
+private:
+    void sortIntoCells(const std::vector<OpenMM::Vec3>& positions, const OpenMM::Vec3* box, double radius, bool allPairs);
+    void buildThread(int thread, const OpenMM::Vec3* box, double radius, bool allPairs, const CpuDensity::PassFunctions& passes);
+    int numThreads = 1;
+    bool built = false;
+    std::vector<double> wrapX, wrapY, wrapZ;   // per sorted particle
+    std::vector<OpenMM::Vec3> builtPositions;  // per System particle, when built
+    OpenMM::Vec3 builtBox[3];
+    bool builtPeriodic = false;
+    int cells[3] = {1, 1, 1};
+    std::vector<int> cellRank;                 // cell (x fastest, then y, z) -> its place in Morton order
+    std::vector<int> cellStart;                // sorted particles of the cell of rank r: [cellStart[r], cellStart[r + 1])
+    std::vector<int> cellOf;                   // per sorted particle: its cell (x fastest)
+    std::vector<ThreadList> lists;
+    double shifts[27 * 3];
+};
+
+} // namespace DensityPlugin
+
+#endif

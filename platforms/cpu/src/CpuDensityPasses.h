@@ -1,0 +1,142 @@
+#ifndef OPENMM_CPU_DENSITY_PASSES_H_
+#define OPENMM_CPU_DENSITY_PASSES_H_
+
+/* The vectorised pair loops of the CPU kernel, as plain functions on plain arrays (no OpenMM
+ * or Lepton types), so that they can be compiled once per instruction set.  Everything is in
+ * double precision. */
+
+#include <cstddef>
+#include <vector>
+
+namespace DensityPlugin {
+namespace CpuDensity {
+
+/**
+ * Cubic Hermite tables of f and phi on a uniform grid r_k = rlo + k / invdr, k = 0..n, built
+ * from exact values and derivatives (see CpuDensityTables.h).  For the ordered type pair (a, b)
+ * the table starts at coefficients + pairOffset[a * numTypes + b]; each interval holds
+ * `stride` doubles: the four coefficients c0..c3 of f_ab (p(t) = c0 + t(c1 + t(c2 + t c3)),
+ * t in [0,1)), then (stride 12 only) those of f_ba, then those of phi_ab (or of r phi_ab, see
+ * pairTimesR).  With a single type,
+ * stride is 8 and f_ba = f_ab is not stored.
+ */
+struct Tables {
+    const double* coefficients;
+    const int* pairOffset;
+    int numTypes, stride, n;
+    double rlo, invdr, cutoff2, rlo2;
+    int pairTimesR;  // 1: the pair table holds r phi(r) (phi = table / r), 0: phi(r)
+    double pairEnd;  // phi's coefficients are all zero from this distance on
+};
+
+/** Particle data in the neighbour list's (cell-sorted) order. */
+struct Particles {
+    const double *x, *y, *z;  // positions, shifted into the box the list was built in
+    const double* m;          // density weights
+    const int* type;          // compact type indices
+    const double* shifts;     // 27 periodic image shifts (x, y, z, 0), added to particle i of a pair; 32-byte aligned
+    const double* xyzm;       // the same positions and weights as (x, y, z, m) per particle, 32-byte aligned
+};
+
+/** A 64-byte aligned array of doubles (for whole-vector loads of table rows and particles). */
+class AlignedDoubles {
+public:
+    void resize(size_t size) {
+        storage.resize(size + 8);
+        start = storage.data();
+        while (reinterpret_cast<size_t>(start) % 64 != 0)
+            start++;
+        count = size;
+    }
+    double* data() {
+        return start;
+    }
+    const double* data() const {
+        return start;
+    }
+    double& operator[](size_t i) {
+        return start[i];
+    }
+    const double& operator[](size_t i) const {
+        return start[i];
+    }
+    size_t size() const {
+        return count;
+    }
+    size_t capacityBytes() const {
+        return storage.capacity() * sizeof(double);
+    }
+private:
+    std::vector<double> storage;
+    double* start = nullptr;
+    size_t count = 0;
+};
+
+/**
+ * Neighbours start..end-1 (indices into the neighbour array) of particle i.  With shift >= 0
+ * all are seen through that periodic image shift (an index into Particles::shifts) and the
+ * entries are particle indices; with shift = MixedShifts each entry carries its own shift,
+ * entry = j | (shift << ShiftBits) (one such segment replaces several for a particle near the
+ * faces of the box).  end - start is a multiple of the loops' vector width
+ * (PassFunctions::width): the list is padded with a dummy particle (index N, far away, weight 0).
+ */
+struct Segment {
+    int i, shift, start, end;
+};
+const int MixedShifts = -1;
+const int ShiftBits = 27;
+const int IndexMask = (1 << ShiftBits) - 1;
+/** The shift index of no shift. */
+const int NoShift = 13;
+
+/** A listed pair closer than rlo (and within the cutoff): the tables do not cover it. */
+struct NearPair {
+    int i, j, shift;
+};
+
+/**
+ * Pass 1 over a thread's segments: for every listed pair with rlo <= r < rc add m_j f_ij(r) to
+ * rho[i] and m_i f_ji(r) to rho[j].  Pairs with r < rlo (within the cutoff) are appended to near
+ * for exact evaluation.  scratch holds at least 9 * (longest segment) doubles.
+ */
+typedef void (*DensityPassFunction)(const Particles& particles, const Tables& tables, const Segment* segments,
+                                    int numSegments, const int* neighbors, double* rho, double* scratch,
+                                    std::vector<NearPair>& near);
+/**
+ * Pass 2 over the same pairs: with dFdrho = F'(rho) of every particle, add the pair forces to
+ * force (x, y, z and an unused fourth entry per particle) and, if virial is not NULL, each pair's virial r_ij (x) F_ij,
+ * shared half and half, to virial (xx, yy, zz, xy, xz, yz per particle).  Returns the sum of
+ * phi over the pairs.  Near pairs are skipped.
+ */
+typedef double (*ForcePassFunction)(const Particles& particles, const Tables& tables, const Segment* segments,
+                                    int numSegments, const int* neighbors, const double* dFdrho, double* force,
+                                    double* virial, double* scratch);
+
+/**
+ * For the neighbour-list build: write to out the j in [from, to), j != exclude, with
+ * |(xi, yi, zi) - (x_j, y_j, z_j)|^2 < radius2, in increasing order; returns how many.
+ * out has room for to - from entries.
+ */
+typedef int (*SelectFunction)(const double* x, const double* y, const double* z, int from, int to, double xi, double yi,
+                              double zi, double radius2, int exclude, int* out);
+
+struct PassFunctions {
+    DensityPassFunction density;
+    ForcePassFunction force;
+    const char* name;
+    int width;  // doubles per vector: segments must be padded to a multiple of it
+    SelectFunction select;
+};
+
+PassFunctions passFunctionsGeneric();
+PassFunctions passFunctionsAvx2();
+PassFunctions passFunctionsAvx512();      // explicit AVX-512 loops for one type, else as below
+PassFunctions passFunctionsAvx512Auto();  // compiler-vectorised AVX-512 loops only
+/** The fastest variant this processor supports, or the one named by the environment variable
+ * OPENMM_DENSITY_CPU_ISA (generic, avx2, avx512, avx512-auto) if it is supported. */
+PassFunctions selectPassFunctions();
+
+} // namespace CpuDensity
+} // namespace DensityPlugin
+
+#endif

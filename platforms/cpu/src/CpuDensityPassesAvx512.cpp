@@ -1,0 +1,246 @@
+/* The CPU kernel's pair loops for AVX-512.
+ *
+ * Two versions: the compiler-vectorised loops of CpuDensityPassesImpl.h (every case), and, for
+ * a single particle type without virials, loops written with AVX-512 intrinsics.  The
+ * compiler's loops fetch every per-pair quantity with a gather instruction: three for the
+ * position, one for the weight, four (pass 1) or seven (pass 2) for the table coefficients.
+ * Here a lane's position and weight (x, y, z, m) are one 32-byte load, its table row (the
+ * coefficients of f and phi of its interval) one or two, and eight lanes are transposed with
+ * shuffles; the forces on the neighbours go back the same way, one 32-byte read-modify-write
+ * per pair.  Same arithmetic, same masks, same double precision: the two versions agree to
+ * rounding (TestCpuTables compares each with the Reference kernel).
+ * OPENMM_DENSITY_CPU_ISA=avx512-auto selects the compiler's loops only. */
+
+#define CPU_DENSITY_VARIANT passFunctionsAvx512Auto
+#define CPU_DENSITY_VARIANT_NAME "avx512-auto"
+#define CPU_DENSITY_VARIANT_WIDTH 8
+#include "CpuDensityPassesImpl.h"
+
+#include <immintrin.h>
+
+namespace DensityPlugin {
+namespace CpuDensity {
+namespace {
+
+// Load 4 doubles from base + offset[l] for the 8 lanes l and transpose: v[c] = lanes' entry c.
+inline void load4x8(const double* base, const int* offset, __m512d& v0, __m512d& v1, __m512d& v2, __m512d& v3) {
+    __m512d p01 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(base + offset[0])), _mm256_load_pd(base + offset[1]), 1);
+    __m512d p23 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(base + offset[2])), _mm256_load_pd(base + offset[3]), 1);
+    __m512d p45 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(base + offset[4])), _mm256_load_pd(base + offset[5]), 1);
+    __m512d p67 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(base + offset[6])), _mm256_load_pd(base + offset[7]), 1);
+    // unpacklo(p01, p23) = [a0 of lanes 0 2, a2 of 0 2, a0 of 1 3, a2 of 1 3], and so on.
+    __m512d t0 = _mm512_unpacklo_pd(p01, p23), t1 = _mm512_unpackhi_pd(p01, p23);
+    __m512d t2 = _mm512_unpacklo_pd(p45, p67), t3 = _mm512_unpackhi_pd(p45, p67);
+    const __m512i even = _mm512_set_epi64(13, 9, 12, 8, 5, 1, 4, 0), odd = _mm512_set_epi64(15, 11, 14, 10, 7, 3, 6, 2);
+    v0 = _mm512_permutex2var_pd(t0, even, t2);
+    v2 = _mm512_permutex2var_pd(t0, odd, t2);
+    v1 = _mm512_permutex2var_pd(t1, even, t3);
+    v3 = _mm512_permutex2var_pd(t1, odd, t3);
+}
+
+// The inverse for three vectors: subtract lane l's (x, y, z) from base[offset[l] .. + 2].
+inline void subtract3x8(double* base, const int* offset, __m512d x, __m512d y, __m512d z) {
+    const __m512d w = _mm512_setzero_pd();
+    __m512d t0 = _mm512_unpacklo_pd(x, y), t1 = _mm512_unpackhi_pd(x, y);  // [x0 y0 x2 y2 ..], [x1 y1 x3 y3 ..]
+    __m512d t2 = _mm512_unpacklo_pd(z, w), t3 = _mm512_unpackhi_pd(z, w);
+    const __m512i first = _mm512_set_epi64(11, 10, 3, 2, 9, 8, 1, 0), second = _mm512_set_epi64(15, 14, 7, 6, 13, 12, 5, 4);
+    __m512d q02 = _mm512_permutex2var_pd(t0, first, t2), q46 = _mm512_permutex2var_pd(t0, second, t2);
+    __m512d q13 = _mm512_permutex2var_pd(t1, first, t3), q57 = _mm512_permutex2var_pd(t1, second, t3);
+    __m256d lane[8] = {_mm512_castpd512_pd256(q02), _mm512_castpd512_pd256(q13), _mm512_extractf64x4_pd(q02, 1),
+                       _mm512_extractf64x4_pd(q13, 1), _mm512_castpd512_pd256(q46), _mm512_castpd512_pd256(q57),
+                       _mm512_extractf64x4_pd(q46, 1), _mm512_extractf64x4_pd(q57, 1)};
+    for (int l = 0; l < 8; l++) {
+        double* f = base + offset[l];
+        _mm256_store_pd(f, _mm256_sub_pd(_mm256_load_pd(f), lane[l]));
+    }
+}
+
+// Interval index (stored to interval[], times 8: the row offset) and fraction t of distances r.
+inline __m512d locate8(__m512d r, const Tables& tables, int* rowOffset) {
+    __m512d u = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(tables.rlo)), _mm512_set1_pd(tables.invdr));
+    u = _mm512_min_pd(_mm512_max_pd(u, _mm512_setzero_pd()), _mm512_set1_pd((double) tables.n));
+    __m256i k = _mm256_min_epi32(_mm512_cvttpd_epi32(u), _mm256_set1_epi32(tables.n - 1));
+    _mm256_store_si256((__m256i*) rowOffset, _mm256_slli_epi32(k, 3));
+    return _mm512_sub_pd(u, _mm512_cvtepi32_pd(k));
+}
+
+inline __m512d cubic8(__m512d c0, __m512d c1, __m512d c2, __m512d c3, __m512d t) {
+    return _mm512_fmadd_pd(_mm512_fmadd_pd(_mm512_fmadd_pd(c3, t, c2), t, c1), t, c0);
+}
+
+// d/dt: c1 + t (2 c2 + 3 t c3)
+inline __m512d cubicSlope8(__m512d c1, __m512d c2, __m512d c3, __m512d t) {
+    __m512d inner = _mm512_fmadd_pd(_mm512_mul_pd(_mm512_set1_pd(3.0), c3), t, _mm512_add_pd(c2, c2));
+    return _mm512_fmadd_pd(inner, t, c1);
+}
+
+// Positions (minus the segment's particle i, shifted) of 8 neighbours: d = r_i - r_j, and m_j.
+inline void separations8(const double* xyzm, const int* js, __m512d xi, __m512d yi, __m512d zi, __m512d& dx, __m512d& dy,
+                         __m512d& dz, __m512d& mj, int* offset) {
+    for (int l = 0; l < 8; l++)
+        offset[l] = 4 * js[l];
+    __m512d x, y, z;
+    load4x8(xyzm, offset, x, y, z, mj);
+    dx = _mm512_sub_pd(xi, x);
+    dy = _mm512_sub_pd(yi, y);
+    dz = _mm512_sub_pd(zi, z);
+}
+
+inline __m512d squared8(__m512d dx, __m512d dy, __m512d dz) {
+    return _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+}
+
+void densityPassExplicit(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
+                         const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
+    const double* xyzm = p.xyzm;
+    const double* table = tables.coefficients + tables.pairOffset[0];
+    const __m512d cutoff2 = _mm512_set1_pd(tables.cutoff2), rlo2 = _mm512_set1_pd(tables.rlo2);
+    alignas(64) int offset[8], rowOffset[8];
+    alignas(64) double toNeighbor[8];
+    for (int s = 0; s < numSegments; s++) {
+        const Segment& segment = segments[s];
+        const int i = segment.i;
+        const double* shift = p.shifts + 3 * segment.shift;
+        const __m512d xi = _mm512_set1_pd(xyzm[4 * i] + shift[0]), yi = _mm512_set1_pd(xyzm[4 * i + 1] + shift[1]),
+                      zi = _mm512_set1_pd(xyzm[4 * i + 2] + shift[2]), mi = _mm512_set1_pd(xyzm[4 * i + 3]);
+        const int* js = neighbors + segment.start;
+        const int count = segment.end - segment.start;
+        __m512d sum = _mm512_setzero_pd();
+        int nearCount = 0;
+        for (int k = 0; k < count; k += 8) {
+            __m512d dx, dy, dz, mj;
+            separations8(xyzm, js + k, xi, yi, zi, dx, dy, dz, mj, offset);
+            const __m512d r2 = squared8(dx, dy, dz);
+            const __m512d t = locate8(_mm512_sqrt_pd(r2), tables, rowOffset);
+            __m512d c0, c1, c2, c3;
+            load4x8(table, rowOffset, c0, c1, c2, c3);
+            const __m512d f = cubic8(c0, c1, c2, c3, t);
+            const __mmask8 within = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ);
+            const __mmask8 exact = within & (_mm512_cmp_pd_mask(r2, rlo2, _CMP_LT_OQ) | _mm512_cmp_pd_mask(f, f, _CMP_UNORD_Q));
+            const __m512d used = _mm512_maskz_mov_pd(within & ~exact, f);
+            sum = _mm512_fmadd_pd(mj, used, sum);
+            _mm512_store_pd(toNeighbor, _mm512_mul_pd(mi, used));
+            for (int l = 0; l < 8; l++)
+                rho[js[k + l]] += toNeighbor[l];
+            nearCount += __builtin_popcount(exact);
+        }
+        rho[i] += _mm512_reduce_add_pd(sum);
+        if (nearCount > 0)
+            for (int k = 0; k < count; k++) {
+                const int j = js[k];
+                const double dx = xyzm[4 * i] + shift[0] - xyzm[4 * j], dy = xyzm[4 * i + 1] + shift[1] - xyzm[4 * j + 1],
+                             dz = xyzm[4 * i + 2] + shift[2] - xyzm[4 * j + 2];
+                const double r2 = dx * dx + dy * dy + dz * dz;
+                double t;
+                const int interval = locate(std::sqrt(r2), tables.rlo, tables.invdr, tables.n, tables.n - 1, t);
+                if (r2 < tables.cutoff2 && (r2 < tables.rlo2 || std::isnan(table[8 * interval + 1])))
+                    near.push_back(NearPair{i, j, segment.shift});
+            }
+    }
+}
+
+template <bool RPHI>
+double forcePassExplicit(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
+                         const int* neighbors, const double* dFdrho, double* force) {
+    const double* xyzm = p.xyzm;
+    const double* table = tables.coefficients + tables.pairOffset[0];
+    const __m512d cutoff2 = _mm512_set1_pd(tables.cutoff2), rlo2 = _mm512_set1_pd(tables.rlo2);
+    const __m512d invdr = _mm512_set1_pd(tables.invdr), one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
+    const __m512d pairEnd = _mm512_set1_pd(tables.pairEnd);
+    alignas(64) int offset[8], rowOffset[8];
+    double energy = 0.0;
+    for (int s = 0; s < numSegments; s++) {
+        const Segment& segment = segments[s];
+        const int i = segment.i;
+        const double* shift = p.shifts + 3 * segment.shift;
+        const __m512d xi = _mm512_set1_pd(xyzm[4 * i] + shift[0]), yi = _mm512_set1_pd(xyzm[4 * i + 1] + shift[1]),
+                      zi = _mm512_set1_pd(xyzm[4 * i + 2] + shift[2]), mi = _mm512_set1_pd(xyzm[4 * i + 3]);
+        const __m512d fpi = _mm512_set1_pd(dFdrho[i]);
+        const int* js = neighbors + segment.start;
+        const int count = segment.end - segment.start;
+        __m512d fx = zero, fy = zero, fz = zero, pairEnergy = zero;
+        for (int k = 0; k < count; k += 8) {
+            __m512d dx, dy, dz, mj;
+            separations8(xyzm, js + k, xi, yi, zi, dx, dy, dz, mj, offset);
+            const __m512d fpj = _mm512_i32gather_pd(_mm256_loadu_si256((const __m256i*) (js + k)), dFdrho, 8);
+            const __m512d r2 = squared8(dx, dy, dz);
+            const __m512d r = _mm512_sqrt_pd(r2), rinv = _mm512_div_pd(one, r);
+            const __m512d t = locate8(r, tables, rowOffset);
+            __m512d f0, f1, f2, f3;
+            load4x8(table, rowOffset, f0, f1, f2, f3);
+            const __m512d densitySlope = cubicSlope8(f1, f2, f3, t);
+            __m512d phi = zero, dphidr = zero;
+            if (_mm512_cmp_pd_mask(r, pairEnd, _CMP_LT_OQ) != 0) {
+                // (Skipped where phi's table is zero for all eight: short-ranged pair functions.)
+                __m512d q0, q1, q2, q3;
+                load4x8(table + 4, rowOffset, q0, q1, q2, q3);
+                const __m512d tabulated = cubic8(q0, q1, q2, q3, t);
+                const __m512d tabulatedSlope = _mm512_mul_pd(cubicSlope8(q1, q2, q3, t), invdr);
+                // With RPHI the table holds r phi: phi = (r phi) / r, phi' = ((r phi)' - phi) / r.
+                phi = (RPHI ? _mm512_mul_pd(tabulated, rinv) : tabulated);
+                dphidr = (RPHI ? _mm512_mul_pd(_mm512_sub_pd(tabulatedSlope, phi), rinv) : tabulatedSlope);
+            }
+            const __m512d weights = _mm512_fmadd_pd(fpj, mi, _mm512_mul_pd(fpi, mj));  // F'_i m_j + F'_j m_i
+            const __m512d dEdr = _mm512_fmadd_pd(_mm512_mul_pd(weights, densitySlope), invdr, dphidr);
+            const __mmask8 use = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(r2, rlo2, _CMP_NLT_UQ) &
+                                 _mm512_cmp_pd_mask(dEdr, dEdr, _CMP_ORD_Q);
+            pairEnergy = _mm512_mask_add_pd(pairEnergy, use, pairEnergy, phi);
+            const __mmask8 push = use & _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
+            const __m512d scale = _mm512_maskz_mov_pd(push, _mm512_mul_pd(_mm512_sub_pd(zero, dEdr), rinv));
+            const __m512d gx = _mm512_mul_pd(scale, dx), gy = _mm512_mul_pd(scale, dy), gz = _mm512_mul_pd(scale, dz);
+            fx = _mm512_add_pd(fx, gx);
+            fy = _mm512_add_pd(fy, gy);
+            fz = _mm512_add_pd(fz, gz);
+            subtract3x8(force, offset, gx, gy, gz);
+        }
+        energy += _mm512_reduce_add_pd(pairEnergy);
+        force[4 * i] += _mm512_reduce_add_pd(fx);
+        force[4 * i + 1] += _mm512_reduce_add_pd(fy);
+        force[4 * i + 2] += _mm512_reduce_add_pd(fz);
+    }
+    return energy;
+}
+
+void densityPassAvx512(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
+                       const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
+    if (tables.numTypes == 1)
+        densityPassExplicit(p, tables, segments, numSegments, neighbors, rho, scratch, near);
+    else
+        densityPassDispatch(p, tables, segments, numSegments, neighbors, rho, scratch, near);
+}
+
+double forcePassAvx512(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
+                       const int* neighbors, const double* dFdrho, double* force, double* virial, double* scratch) {
+    if (tables.numTypes > 1 || virial != NULL)
+        return forcePassDispatch(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch);
+    if (tables.pairTimesR)
+        return forcePassExplicit<true>(p, tables, segments, numSegments, neighbors, dFdrho, force);
+    return forcePassExplicit<false>(p, tables, segments, numSegments, neighbors, dFdrho, force);
+}
+
+// selectWithin with 8 candidates at a time (compress-store of the indices that pass).
+int selectWithin8(const double* x, const double* y, const double* z, int from, int to, double xi, double yi, double zi,
+                  double radius2, int exclude, int* out) {
+    const __m512d vx = _mm512_set1_pd(xi), vy = _mm512_set1_pd(yi), vz = _mm512_set1_pd(zi), r2 = _mm512_set1_pd(radius2);
+    const __m256i step = _mm256_set1_epi32(8), skip = _mm256_set1_epi32(exclude);
+    __m256i index = _mm256_add_epi32(_mm256_set1_epi32(from), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+    int count = 0, j = from;
+    for (; j + 8 <= to; j += 8) {
+        const __m512d dx = _mm512_sub_pd(vx, _mm512_loadu_pd(x + j)), dy = _mm512_sub_pd(vy, _mm512_loadu_pd(y + j)),
+                      dz = _mm512_sub_pd(vz, _mm512_loadu_pd(z + j));
+        __mmask8 pass = _mm512_cmp_pd_mask(squared8(dx, dy, dz), r2, _CMP_LT_OQ) & ~_mm256_cmpeq_epi32_mask(index, skip);
+        _mm256_mask_compressstoreu_epi32(out + count, pass, index);
+        count += __builtin_popcount(pass);
+        index = _mm256_add_epi32(index, step);
+    }
+    return count + selectWithin(x, y, z, j, to, xi, yi, zi, radius2, exclude, out + count);
+}
+
+} // namespace
+
+PassFunctions passFunctionsAvx512() {
+    return PassFunctions{densityPassAvx512, forcePassAvx512, "avx512", 8, selectWithin8};
+}
+
+} // namespace CpuDensity
+} // namespace DensityPlugin

@@ -1,0 +1,263 @@
+/* The pair loops of the CPU kernel.  Included once by each of CpuDensityPasses{Generic,Avx2,
+ * Avx512}.cpp, which are compiled with different instruction sets; CPU_DENSITY_VARIANT names
+ * the function returning that compilation's PassFunctions and CPU_DENSITY_VARIANT_WIDTH its
+ * vector width in doubles.
+ *
+ * Each segment's inner loop is written for the compiler to vectorise (`omp simd`, checked with
+ * -fopt-info-vec: OPENMM_DENSITY_CPU_VECTOR_REPORT=ON): positions, weights and F' are gathered
+ * by neighbour index from structure-of-arrays data, the table coefficients by interval index;
+ * conditions are blends, not branches; what goes to the neighbours is written to contiguous
+ * scratch arrays and scattered by a scalar loop after (a neighbour appears once per segment,
+ * but AVX2 has no scatter).  Double precision throughout. */
+
+#include "CpuDensityPasses.h"
+#include <cmath>
+
+#ifndef CPU_DENSITY_VARIANT
+#error "CPU_DENSITY_VARIANT must name the function to define"
+#endif
+
+namespace DensityPlugin {
+namespace CpuDensity {
+namespace {
+
+// Interval index and fraction t of a distance.  Distances outside [rlo, rc] are clamped
+// (their contributions are masked off by the caller).  Table entries are addressed by integer
+// offsets from the table start, not through pointers: GCC 12 recognises table[index] as a
+// gather, but not loads through a pointer computed per lane.
+inline int locate(double r, double rlo, double invdr, double top, int last, double& t) {
+    double u = (r - rlo) * invdr;
+    u = (u < 0.0 ? 0.0 : u);
+    u = (u > top ? top : u);
+    int k = (int) u;
+    k = (k > last ? last : k);
+    t = u - k;
+    return k;
+}
+
+// The cubic c0 + t (c1 + t (c2 + t c3)) whose coefficients start at table[at], and d/dt of it.
+// An interval flagged for exact evaluation has c1 = NaN in its density functions: the value
+// and slope come out NaN there, which the loops detect.
+inline double cubic(const double* __restrict table, int at, double t) {
+    return table[at] + t * (table[at + 1] + t * (table[at + 2] + t * table[at + 3]));
+}
+
+inline double cubicSlope(const double* __restrict table, int at, double t) {
+    return table[at + 1] + t * (2.0 * table[at + 2] + 3.0 * t * table[at + 3]);
+}
+
+template <bool MULTI>
+void densityPass(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
+                 const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
+    const int stride = (MULTI ? 12 : 8);
+    const double* __restrict x = p.x;
+    const double* __restrict y = p.y;
+    const double* __restrict z = p.z;
+    const double* __restrict m = p.m;
+    const int* __restrict type = p.type;
+    const double* __restrict table = tables.coefficients;
+    const double cutoff2 = tables.cutoff2, rlo2 = tables.rlo2, rlo = tables.rlo, invdr = tables.invdr, top = tables.n;
+    const int last = tables.n - 1, single = tables.pairOffset[0];
+    double* __restrict toNeighbor = scratch;
+    for (int s = 0; s < numSegments; s++) {
+        const Segment& segment = segments[s];
+        const int i = segment.i;
+        const double* shift = p.shifts + 3 * segment.shift;
+        const double xi = x[i] + shift[0], yi = y[i] + shift[1], zi = z[i] + shift[2];
+        const double mi = m[i];
+        const int* __restrict rowOffset = tables.pairOffset + (MULTI ? type[i] * tables.numTypes : 0);
+        const int* __restrict js = neighbors + segment.start;
+        const int count = segment.end - segment.start;
+        double sum = 0.0;
+        double nearCount = 0.0;  // (a double: GCC 12 does not vectorise mixed int/double reductions)
+#pragma omp simd reduction(+ : sum, nearCount)
+        for (int k = 0; k < count; k++) {
+            const int j = js[k];
+            const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            const double r2 = dx * dx + dy * dy + dz * dz;
+            double t;
+            const int interval = locate(std::sqrt(r2), rlo, invdr, top, last, t);
+            const int at = (MULTI ? rowOffset[type[j]] : single) + interval * stride;
+            // Evaluate unconditionally (the index is clamped), then mask: no branches.
+            const double cij = cubic(table, at, t);
+            const double cji = (MULTI ? cubic(table, at + 4, t) : cij);
+            const bool within = (r2 < cutoff2);
+            const bool exact = within & ((r2 < rlo2) | (cij != cij) | (cji != cji));
+            const bool use = within & !exact;
+            sum += m[j] * (use ? cij : 0.0);
+            toNeighbor[k] = mi * (use ? cji : 0.0);
+            nearCount += (exact ? 1.0 : 0.0);
+        }
+        rho[i] += sum;
+        for (int k = 0; k < count; k++)
+            rho[js[k]] += toNeighbor[k];
+        if (nearCount > 0.0)
+            for (int k = 0; k < count; k++) {
+                const int j = js[k];
+                const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+                const double r2 = dx * dx + dy * dy + dz * dz;
+                double t;
+                const int interval = locate(std::sqrt(r2), rlo, invdr, top, last, t);
+                const int at = (MULTI ? rowOffset[type[j]] : single) + interval * stride;
+                const bool flagged = std::isnan(table[at + 1]) || (MULTI && std::isnan(table[at + 5]));
+                if (r2 < cutoff2 && (r2 < rlo2 || flagged))
+                    near.push_back(NearPair{i, j, segment.shift});
+            }
+    }
+}
+
+template <bool MULTI, bool VIRIAL, bool RPHI>
+double forcePass(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
+                 const int* neighbors, const double* dFdrho, double* force, double* virial, double* scratch) {
+    const int stride = (MULTI ? 12 : 8);
+    const int phiAt = (MULTI ? 8 : 4);
+    const double* __restrict x = p.x;
+    const double* __restrict y = p.y;
+    const double* __restrict z = p.z;
+    const double* __restrict m = p.m;
+    const int* __restrict type = p.type;
+    const double* __restrict fp = dFdrho;
+    const double* __restrict table = tables.coefficients;
+    const double cutoff2 = tables.cutoff2, rlo2 = tables.rlo2, rlo = tables.rlo, invdr = tables.invdr, top = tables.n;
+    const int last = tables.n - 1, single = tables.pairOffset[0];
+    double energy = 0.0;
+    for (int s = 0; s < numSegments; s++) {
+        const Segment& segment = segments[s];
+        const int i = segment.i;
+        const int count = segment.end - segment.start;
+        // Scratch: forces on the neighbours (x, y, z), then 6 virial components, count each.
+        double* __restrict sx = scratch;
+        double* __restrict sy = sx + count;
+        double* __restrict sz = sy + count;
+        double* __restrict w = sz + count;
+        const double* shift = p.shifts + 3 * segment.shift;
+        const double xi = x[i] + shift[0], yi = y[i] + shift[1], zi = z[i] + shift[2];
+        const double mi = m[i], fpi = fp[i];
+        const int* __restrict rowOffset = tables.pairOffset + (MULTI ? type[i] * tables.numTypes : 0);
+        const int* __restrict js = neighbors + segment.start;
+        double fxi = 0, fyi = 0, fzi = 0, pairEnergy = 0;
+        double wxx = 0, wyy = 0, wzz = 0, wxy = 0, wxz = 0, wyz = 0;
+#pragma omp simd reduction(+ : fxi, fyi, fzi, pairEnergy, wxx, wyy, wzz, wxy, wxz, wyz)
+        for (int k = 0; k < count; k++) {
+            const int j = js[k];
+            const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            const double r2 = dx * dx + dy * dy + dz * dz;
+            const double r = std::sqrt(r2);
+            double t;
+            const int interval = locate(r, rlo, invdr, top, last, t);
+            const int at = (MULTI ? rowOffset[type[j]] : single) + interval * stride;
+            const double rinv = 1.0 / r;
+            double dEdr;
+            if (MULTI)
+                dEdr = fpi * m[j] * cubicSlope(table, at, t) + fp[j] * mi * cubicSlope(table, at + 4, t);
+            else
+                dEdr = (fpi * m[j] + fp[j] * mi) * cubicSlope(table, at, t);
+            const double tabulated = cubic(table, at + phiAt, t), tabulatedSlope = cubicSlope(table, at + phiAt, t) * invdr;
+            // With RPHI the table holds r phi: phi = (r phi) / r, phi' = ((r phi)' - phi) / r.
+            const double phi = (RPHI ? tabulated * rinv : tabulated);
+            const double dphidr = (RPHI ? (tabulatedSlope - phi) * rinv : tabulatedSlope);
+            dEdr = dEdr * invdr + dphidr;
+            // Pairs beyond the cutoff, closer than rlo or in flagged intervals (NaN) add nothing
+            // here (pass 1 listed the last two for exact evaluation), nor coincident particles.
+            const bool use = (r2 < cutoff2) & !(r2 < rlo2) & (dEdr == dEdr);
+            pairEnergy += (use ? phi : 0.0);
+            const double unmasked = -dEdr * rinv;  // force on i: -dE/dr d / r
+            const double scale = (use & (r > 0.0) ? unmasked : 0.0);
+            const double fx = scale * dx, fy = scale * dy, fz = scale * dz;
+            fxi += fx;
+            fyi += fy;
+            fzi += fz;
+            sx[k] = fx;
+            sy[k] = fy;
+            sz[k] = fz;
+            if (VIRIAL) {
+                const double half = 0.5 * scale;
+                const double vxx = half * dx * dx, vyy = half * dy * dy, vzz = half * dz * dz;
+                const double vxy = half * dx * dy, vxz = half * dx * dz, vyz = half * dy * dz;
+                wxx += vxx;
+                wyy += vyy;
+                wzz += vzz;
+                wxy += vxy;
+                wxz += vxz;
+                wyz += vyz;
+                w[k] = vxx;
+                w[count + k] = vyy;
+                w[2 * count + k] = vzz;
+                w[3 * count + k] = vxy;
+                w[4 * count + k] = vxz;
+                w[5 * count + k] = vyz;
+            }
+        }
+        energy += pairEnergy;
+        force[4 * i] += fxi;
+        force[4 * i + 1] += fyi;
+        force[4 * i + 2] += fzi;
+        for (int k = 0; k < count; k++) {
+            double* f = force + 4 * js[k];
+            f[0] -= sx[k];
+            f[1] -= sy[k];
+            f[2] -= sz[k];
+        }
+        if (VIRIAL) {
+            double* vi = virial + 6 * i;
+            vi[0] += wxx;
+            vi[1] += wyy;
+            vi[2] += wzz;
+            vi[3] += wxy;
+            vi[4] += wxz;
+            vi[5] += wyz;
+            for (int k = 0; k < count; k++) {
+                double* v = virial + 6 * js[k];
+                for (int c = 0; c < 6; c++)
+                    v[c] += w[c * count + k];
+            }
+        }
+    }
+    return energy;
+}
+
+void densityPassDispatch(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
+                         const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
+    if (tables.numTypes > 1)
+        densityPass<true>(p, tables, segments, numSegments, neighbors, rho, scratch, near);
+    else
+        densityPass<false>(p, tables, segments, numSegments, neighbors, rho, scratch, near);
+}
+
+template <bool MULTI, bool VIRIAL>
+double forcePassModes(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
+                      const int* neighbors, const double* dFdrho, double* force, double* virial, double* scratch) {
+    if (tables.pairTimesR)
+        return forcePass<MULTI, VIRIAL, true>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch);
+    return forcePass<MULTI, VIRIAL, false>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch);
+}
+
+double forcePassDispatch(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
+                         const int* neighbors, const double* dFdrho, double* force, double* virial, double* scratch) {
+    if (tables.numTypes > 1)
+        return (virial != 0 ? forcePassModes<true, true>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch)
+                            : forcePassModes<true, false>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch));
+    return (virial != 0 ? forcePassModes<false, true>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch)
+                        : forcePassModes<false, false>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch));
+}
+
+int selectWithin(const double* x, const double* y, const double* z, int from, int to, double xi, double yi, double zi,
+                 double radius2, int exclude, int* out) {
+    int count = 0;
+    for (int j = from; j < to; j++) {
+        const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+        out[count] = j;
+        count += ((dx * dx + dy * dy + dz * dz < radius2) & (j != exclude) ? 1 : 0);
+    }
+    return count;
+}
+
+} // namespace
+
+PassFunctions CPU_DENSITY_VARIANT() {
+    return PassFunctions{densityPassDispatch, forcePassDispatch, CPU_DENSITY_VARIANT_NAME, CPU_DENSITY_VARIANT_WIDTH,
+                         selectWithin};
+}
+
+} // namespace CpuDensity
+} // namespace DensityPlugin

@@ -1,0 +1,461 @@
+/* Building and checking the CPU kernel's Hermite tables. */
+
+#include "CpuDensityTables.h"
+#include "internal/KernelFunctions.h"
+#include "LammpsSplineFunction.h"
+#include "lepton/Operation.h"
+#include "lepton/ParsedExpression.h"
+#include "lepton/Parser.h"
+#include "openmm/OpenMMException.h"
+#include <algorithm>
+#include <functional>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+using namespace DensityPlugin;
+using std::string;
+using std::vector;
+
+constexpr double CpuDensityTables::Tolerance;
+constexpr int CpuDensityTables::MaxIntervals;
+
+namespace {
+
+const double infinity = std::numeric_limits<double>::infinity();
+
+// Whether evaluating an expression recorded an error (e.g. a kernel with h <= 0); forgets it.
+bool takeExpressionError() {
+    bool recorded = false;
+    try {
+        throwIfExpressionError("");
+    }
+    catch (const OpenMM::OpenMMException&) {
+        recorded = true;
+    }
+    clearExpressionError();
+    return recorded;
+}
+
+// One function of r to tabulate: f_ab, f_ba or phi_ab.
+// One function of r to tabulate: f_ab, f_ba, phi_ab, or r phi_ab (PairTimesR).
+struct Function {
+    enum Kind { Density, Pair, PairTimesR } kind;
+    int a, b;
+    double evaluate(DensityExpressions& expressions, double r, double& derivative) const {
+        if (kind == Density)
+            return expressions.density(a, b, r, derivative);
+        double phi = expressions.pair(a, b, r, derivative);
+        if (kind == Pair)
+            return phi;
+        derivative = phi + r * derivative;
+        return r * phi;
+    }
+};
+
+} // namespace
+
+void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g, double lo, double dr, int n, double lastNode,
+                                 double globalFrom, double* table, int stride, int slot, vector<double>& ratio,
+                                 vector<string>& place, const string& name) {
+    const double checkPoints[3] = {0.5, 0.5 - std::sqrt(3.0) / 6.0, 0.5 + std::sqrt(3.0) / 6.0};
+    const double Tolerance = CpuDensityTables::Tolerance;
+    const int block = std::max(1, n / 16);
+    const int numBlocks = (n + 1 + block - 1) / block;
+    vector<double> value(n + 1), slope(n + 1), valueScale(numBlocks, 0.0), slopeScale(numBlocks, 0.0);
+    for (int k = 0; k <= n; k++)
+        value[k] = g(k < n ? lo + k * dr : lastNode, slope[k]);
+    // The scales of the allowed error: the largest |g| (|g'|) at nodes beyond globalFrom, and
+    // near the interval (the same or an adjacent sixteenth of the range).
+    double globalValue = 0.0, globalSlope = 0.0;
+    for (int k = 0; k <= n; k++) {
+        if (!std::isfinite(value[k]) || !std::isfinite(slope[k]))
+            continue;
+        valueScale[k / block] = std::max(valueScale[k / block], std::fabs(value[k]));
+        slopeScale[k / block] = std::max(slopeScale[k / block], std::fabs(slope[k]));
+        if (lo + k * dr >= globalFrom) {
+            globalValue = std::max(globalValue, std::fabs(value[k]));
+            globalSlope = std::max(globalSlope, std::fabs(slope[k]));
+        }
+    }
+    for (int k = 0; k < n; k++) {
+        // Hermite cubic in t = (x - x_k) / dr from values and slopes at both ends.
+        double y0 = value[k], y1 = value[k + 1], m0 = slope[k] * dr, m1 = slope[k + 1] * dr;
+        double* c = table + (size_t) k * stride + slot;
+        c[0] = y0;
+        c[1] = m0;
+        c[2] = 3.0 * (y1 - y0) - 2.0 * m0 - m1;
+        c[3] = 2.0 * (y0 - y1) + m0 + m1;
+        int blk = k / block;
+        double allowedValue = globalValue, allowedSlope = globalSlope;
+        for (int q = std::max(0, blk - 1); q <= std::min(numBlocks - 1, blk + 1); q++) {
+            allowedValue = std::max(allowedValue, valueScale[q]);
+            allowedSlope = std::max(allowedSlope, slopeScale[q]);
+        }
+        allowedValue *= Tolerance;
+        allowedSlope *= Tolerance;
+        for (double t : checkPoints) {
+            double exactSlope;
+            double exact = g(lo + (k + t) * dr, exactSlope);
+            double p = c[0] + t * (c[1] + t * (c[2] + t * c[3]));
+            double pSlope = (c[1] + t * (2.0 * c[2] + 3.0 * t * c[3])) / dr;
+            double errorValue = std::fabs(p - exact), errorSlope = std::fabs(pSlope - exactSlope);
+            double r = std::max(errorValue == 0.0 ? 0.0 : errorValue / allowedValue, errorSlope == 0.0 ? 0.0 : errorSlope / allowedSlope);
+            if (!std::isfinite(errorValue) || !std::isfinite(errorSlope))
+                r = infinity;
+            if (r > ratio[k]) {
+                ratio[k] = r;
+                std::stringstream where;
+                where << name << " at " << lo + (k + t) * dr << ": value " << p << " (exact " << exact << "), slope " << pSlope
+                      << " (exact " << exactSlope << ")";
+                place[k] = where.str();
+            }
+        }
+    }
+}
+
+CpuDensityTables::GridCheck CpuDensityTables::tryGrid(DensityExpressions& expressions, double cutoff, double rloValue, int intervals,
+                                                      bool timesR) {
+    numTypes = expressions.getNumTypes();
+    pairTimesR = timesR;
+    stride = (numTypes == 1 ? 8 : 12);
+    n = intervals;
+    rlo = rloValue;
+    const double dr = (cutoff - rlo) / n;
+    invdr = 1.0 / dr;
+    cutoff2 = cutoff * cutoff;
+    size_t perPair = (size_t) n * stride;
+    storage.assign(perPair * numTypes * numTypes + 8, 0.0);
+    coefficients = storage.data();
+    while (reinterpret_cast<std::uintptr_t>(coefficients) % 64 != 0)
+        coefficients++;
+    offsets.resize(numTypes * numTypes);
+    for (int p = 0; p < numTypes * numTypes; p++)
+        offsets[p] = (int) (p * perPair);
+
+    vector<double> ratio(n, 0.0);  // largest error ratio in each interval, over all functions
+    vector<string> place(n);
+    GridCheck check{true, 0, 0.0, 0.0};
+    clearExpressionError();
+    for (int a = 0; a < numTypes; a++)
+        for (int b = 0; b < numTypes; b++) {
+            double* table = coefficients + offsets[a * numTypes + b];
+            vector<std::pair<Function, int> > functions;  // and where in an interval its coefficients go
+            functions.push_back(std::make_pair(Function{Function::Density, a, b}, 0));
+            if (numTypes > 1)
+                functions.push_back(std::make_pair(Function{Function::Density, b, a}, 4));
+            if (expressions.hasPair(a, b))
+                functions.push_back(std::make_pair(Function{timesR ? Function::PairTimesR : Function::Pair, a, b}, stride - 4));
+            for (const auto& entry : functions) {
+                const Function& g = entry.first;
+                std::stringstream name;
+                name << (g.kind == Function::Density ? "f" : (g.kind == Function::Pair ? "phi" : "r phi")) << "(" << a << "," << b << ")";
+                // The last node is evaluated just inside the cutoff: pairs have r < rc, and a
+                // function may be undefined at rc (e.g. a Discrete1DFunction indexed by r).
+                hermiteTable([&](double r, double& slope) { return g.evaluate(expressions, r, slope); }, rlo, dr, n,
+                             std::nextafter(cutoff, 0.0), 0.25 * cutoff, table, stride, entry.second, ratio, place, name.str());
+            }
+        }
+    if (takeExpressionError()) {
+        check.valid = false;  // e.g. a kernel with h <= 0: let the exact evaluation report it
+        return check;
+    }
+    if (timesR && rlo <= 0.0)
+        ratio[0] = infinity;  // phi = (r phi) / r is not defined at r = 0: exact evaluation there
+    // Intervals above the bound are flagged (NaN in c1 of the density functions, which both
+    // passes read) and evaluated exactly; a grid may flag at most n / 32 of them.
+    const int allowed = n / 32;
+    vector<double> sorted(ratio);
+    std::sort(sorted.begin(), sorted.end(), std::greater<double>());
+    check.excess = sorted[std::min(allowed, n - 1)];
+    worstPlace.clear();
+    flaggedPlaces.clear();
+    for (int k = 0; k < n; k++) {
+        if (ratio[k] > 1.0) {
+            if (check.flagged < 4) {
+                std::stringstream where;
+                where << "\n    flagged: ratio " << ratio[k] << ", " << place[k];
+                flaggedPlaces += where.str();
+            }
+            check.flagged++;
+            for (int p = 0; p < numTypes * numTypes; p++) {
+                double* c = coefficients + offsets[p] + (size_t) k * stride;
+                c[1] = std::nan("");
+                if (numTypes > 1)
+                    c[5] = std::nan("");
+            }
+        }
+        else if (ratio[k] >= check.worst) {
+            check.worst = ratio[k];
+            worstPlace = place[k];
+        }
+    }
+    return check;
+}
+
+namespace {
+
+// Stands in for a tabulated function while an expression is parsed only to be inspected.
+class Placeholder : public Lepton::CustomFunction {
+public:
+    explicit Placeholder(int arguments) : arguments(arguments) {
+    }
+    int getNumArguments() const override {
+        return arguments;
+    }
+    double evaluate(const double*) const override {
+        return 0.0;
+    }
+    double evaluateDerivative(const double*, const int*) const override {
+        return 0.0;
+    }
+    Lepton::CustomFunction* clone() const override {
+        return new Placeholder(arguments);
+    }
+private:
+    int arguments;
+};
+
+bool callsCustomFunction(const Lepton::ExpressionTreeNode& node) {
+    if (node.getOperation().getId() == Lepton::Operation::CUSTOM)
+        return true;
+    for (const Lepton::ExpressionTreeNode& child : node.getChildren())
+        if (callsCustomFunction(child))
+            return true;
+    return false;
+}
+
+// Knots x0 + k dx and domain [lo, hi] of a piecewise cubic 1D table (dx = 0 if it is not one).
+KnotGrid knotsOf(const OpenMM::TabulatedFunction& function) {
+    KnotGrid knots{0.0, 0.0, 0.0, 0.0};
+    if (const OpenMM::Continuous1DFunction* c = dynamic_cast<const OpenMM::Continuous1DFunction*>(&function)) {
+        vector<double> values;
+        double min, max;
+        c->getFunctionParameters(values, min, max);
+        if (values.size() > 1)
+            knots = KnotGrid{(max - min) / (values.size() - 1), min, min, max};
+    }
+    else if (const LammpsSplineFunction* l = dynamic_cast<const LammpsSplineFunction*>(&function))
+        knots = KnotGrid{l->getSpacing(), 0.0, 0.0, l->getLimit()};
+    return knots;
+}
+
+void collectKnots(const Lepton::ExpressionTreeNode& node, const std::map<string, const OpenMM::TabulatedFunction*>& tables,
+                  const std::map<string, double>& parameters, const string& variable, vector<KnotGrid>& found) {
+    const Lepton::Operation& op = node.getOperation();
+    auto table = tables.find(op.getName());
+    if (op.getId() == Lepton::Operation::CUSTOM && table != tables.end() && node.getChildren().size() == 1 &&
+        !callsCustomFunction(node.getChildren()[0])) {
+        KnotGrid knots = knotsOf(*table->second);
+        try {
+            // The argument as a + b v, if it is linear in the variable v (and uses nothing else
+            // that varies: the embedding function's other variable m is tried at two values).
+            Lepton::ParsedExpression argument(node.getChildren()[0]);
+            std::map<string, double> variables = parameters;
+            double at[4];
+            for (int k = 0; k < 4; k++) {
+                variables[variable] = (k < 3 ? k : 1);
+                variables["m"] = (k < 3 ? 1.0 : 2.0);
+                at[k] = argument.evaluate(variables);
+            }
+            double a = at[0], b = at[1] - at[0];
+            bool linear = std::fabs(at[2] - a - 2 * b) <= 1e-12 * std::fabs(b) && at[3] == at[1];
+            if (knots.spacing > 0 && b != 0 && linear) {
+                double lo = (knots.lo - a) / b, hi = (knots.hi - a) / b;
+                found.push_back(KnotGrid{knots.spacing / std::fabs(b), (knots.origin - a) / b, std::min(lo, hi), std::max(lo, hi)});
+            }
+        }
+        catch (...) {
+            // not a function of the variable alone
+        }
+    }
+    for (const Lepton::ExpressionTreeNode& child : node.getChildren())
+        collectKnots(child, tables, parameters, variable, found);
+}
+
+} // namespace
+
+vector<KnotGrid> DensityPlugin::findKnots(const CustomDensityForce& force, const vector<string>& expressions, const string& variable) {
+    std::map<string, Lepton::CustomFunction*> functions = createKernelFunctions();
+    std::map<string, const OpenMM::TabulatedFunction*> tables;
+    for (int i = 0; i < force.getNumTabulatedFunctions(); i++) {
+        const OpenMM::TabulatedFunction& table = force.getTabulatedFunction(i);
+        int arguments = 1;
+        if (dynamic_cast<const OpenMM::Continuous2DFunction*>(&table) != NULL || dynamic_cast<const OpenMM::Discrete2DFunction*>(&table) != NULL)
+            arguments = 2;
+        if (dynamic_cast<const OpenMM::Continuous3DFunction*>(&table) != NULL || dynamic_cast<const OpenMM::Discrete3DFunction*>(&table) != NULL)
+            arguments = 3;
+        string name = force.getTabulatedFunctionName(i);
+        if (functions.find(name) == functions.end()) {
+            functions[name] = new Placeholder(arguments);
+            tables[name] = &table;
+        }
+    }
+    std::map<string, double> parameters;
+    for (int i = 0; i < force.getNumGlobalParameters(); i++)
+        parameters[force.getGlobalParameterName(i)] = force.getGlobalParameterDefaultValue(i);
+    vector<KnotGrid> found;
+    for (const string& expression : expressions) {
+        if (expression.empty())
+            continue;
+        try {
+            Lepton::ParsedExpression parsed = Lepton::Parser::parse(expression, functions);
+            collectKnots(parsed.getRootNode(), tables, parameters, variable, found);
+        }
+        catch (...) {
+            // DensityExpressions reports bad expressions
+        }
+    }
+    for (auto& entry : functions)
+        delete entry.second;
+    return found;
+}
+
+vector<double> CpuDensityTables::findKnotSpacings(const CustomDensityForce& force, const vector<string>& expressions) {
+    vector<double> spacings;
+    for (const KnotGrid& knots : findKnots(force, expressions, "r"))
+        spacings.push_back(knots.spacing);
+    std::sort(spacings.begin(), spacings.end());
+    vector<double> unique;
+    for (double s : spacings)
+        if (unique.empty() || s > unique.back() * (1 + 1e-12))
+            unique.push_back(s);
+    return unique;
+}
+
+bool CpuDensityTables::build(DensityExpressions& expressions, double cutoff, const vector<double>& knotSpacings,
+                             std::string& description) {
+    const double starts[] = {0.0, 1.0 / 64, 1.0 / 32, 1.0 / 16, 1.0 / 8, 1.0 / 4};
+    const char* setting = std::getenv("OPENMM_DENSITY_CPU_VERBOSE");
+    bool verbose = (setting != NULL && setting[0] != 0 && setting[0] != '0');
+    std::stringstream report;
+    report.precision(3);
+    double lastExcess = infinity;
+    bool invalid = false;
+    // Refinement expected to bring the error ratio below 1 (a Hermite cubic's error falls as
+    // n^-4 on a smooth function), by a factor of at least 1.15 and at most 16.
+    auto refine = [](int count, double ratio, int multiple) {
+        double factor = std::min(16.0, std::max(1.15, std::pow(ratio, 0.25) * 1.05));
+        if (!std::isfinite(factor))
+            factor = 16.0;
+        return (int) (std::ceil(count * factor / multiple) * multiple);
+    };
+    // The smallest rlo (pairs closer than rlo cost an exact evaluation each) that has an
+    // acceptable grid of at most SmallTable intervals (512 KiB per type pair: the table's cost
+    // in the pair loops, cache misses, is then small), with the fewest intervals; failing
+    // that, the acceptable grid with the fewest intervals.
+    const int SmallTable = 8192;
+    double bestRlo = 0;
+    int bestIntervals = 0;
+    bool bestTimesR = false, timesR = false;
+    // Try a grid; true when there is no point refining it further.
+    auto consider = [&](double rloValue, int intervals) {
+        if (invalid || (bestIntervals > 0 && intervals >= bestIntervals))
+            return true;
+        GridCheck check = tryGrid(expressions, cutoff, rloValue, intervals, timesR);
+        if (verbose)
+            std::cerr << "CpuDensityTables: " << (timesR ? "r phi, " : "") << "rlo " << rlo << ", " << intervals << " intervals: " << check.flagged
+                      << " above the bound, largest error ratio of the rest " << check.worst
+                      << (worstPlace.empty() ? "" : " (" + worstPlace + ")") << flaggedPlaces << std::endl;
+        if (!check.valid) {
+            invalid = true;
+            return true;
+        }
+        lastExcess = check.excess;
+        if (check.flagged <= intervals / 32) {
+            bestRlo = rloValue;
+            bestIntervals = intervals;
+            bestTimesR = timesR;
+            return true;
+        }
+        return false;
+    };
+    // phi itself, then r phi (smoother where phi ~ 1/r, as in EAM: exact on the knots of a
+    // tabulated r phi), if some pair function is defined; the grid with fewer intervals wins.
+    bool anyPair = false;
+    for (int a = 0; a < expressions.getNumTypes(); a++)
+        for (int b = 0; b < expressions.getNumTypes(); b++)
+            anyPair |= expressions.hasPair(a, b);
+    for (timesR = false; !invalid; timesR = true) {
+        int bestBefore = bestIntervals;
+        for (double start : starts) {
+            // Grids through the knots of tabulated functions, ending at the cutoff.
+            for (double spacing : knotSpacings)
+                for (int split = 1; split <= MaxIntervals;) {
+                    double dr = spacing / split;
+                    int intervals = (int) std::floor((1.0 - start) * cutoff / dr + 1e-9);
+                    if (intervals > MaxIntervals)
+                        break;
+                    if (intervals < 1) {
+                        split *= 2;
+                        continue;
+                    }
+                    if (consider(cutoff - intervals * dr, intervals))
+                        break;
+                    split = refine(split, lastExcess, 1);
+                }
+            // Uniform grids of 256 or more intervals.
+            for (int intervals = 256; intervals <= MaxIntervals; intervals = refine(intervals, lastExcess, 16))
+                if (consider(start * cutoff, intervals))
+                    break;
+            if (invalid || (bestIntervals > 0 && bestIntervals <= SmallTable))
+                break;
+        }
+        if (!anyPair || timesR || (bestIntervals > 0 && bestIntervals == bestBefore))
+            break;
+    }
+    if (!invalid && bestIntervals > 0) {
+        GridCheck check = tryGrid(expressions, cutoff, bestRlo, bestIntervals, bestTimesR);
+        errorRatio = check.worst;
+        exactIntervals = check.flagged;
+        report << "tabulated on [" << rlo << ", " << cutoff << "] with " << n << " intervals (" << check.flagged
+               << " evaluated exactly" << (bestTimesR ? "; phi as r phi" : "") << "); largest error " << check.worst << " of the allowed " << Tolerance << " (relative)";
+        description = report.str();
+        return true;
+    }
+    storage.clear();
+    storage.shrink_to_fit();
+    offsets.clear();
+    coefficients = nullptr;
+    errorRatio = infinity;
+    exactIntervals = 0;
+    if (invalid)
+        report << "not tabulated (evaluating the functions recorded an error)";
+    else
+        report << "not tabulated (no grid of up to " << MaxIntervals << " intervals meets the error bound " << Tolerance
+               << " in all but 1/32 of its intervals)";
+    report << ": every pair is evaluated exactly";
+    description = report.str();
+    return false;
+}
+
+CpuDensity::Tables CpuDensityTables::getTables() const {
+    CpuDensity::Tables tables;
+    tables.coefficients = coefficients;
+    tables.pairOffset = offsets.data();
+    tables.numTypes = numTypes;
+    tables.stride = stride;
+    tables.n = n;
+    tables.rlo = rlo;
+    tables.invdr = invdr;
+    tables.cutoff2 = cutoff2;
+    tables.rlo2 = rlo * rlo;
+    tables.pairTimesR = (pairTimesR ? 1 : 0);
+    // Where phi's table is zero to the end (a pair function of short range).
+    int end = n;
+    while (end > 0) {
+        bool zero = true;
+        for (int p = 0; p < numTypes * numTypes && zero; p++)
+            for (int c = 0; c < 4; c++)
+                zero &= (coefficients[offsets[p] + (size_t) (end - 1) * stride + stride - 4 + c] == 0.0);
+        if (!zero)
+            break;
+        end--;
+    }
+    tables.pairEnd = rlo + end / invdr;
+    return tables;
+}

@@ -1,0 +1,111 @@
+#ifndef OPENMM_CPU_DENSITY_TABLES_H_
+#define OPENMM_CPU_DENSITY_TABLES_H_
+
+/* Cubic Hermite tables of the density and pair functions, with a checked error bound. */
+
+#include "CpuDensityPasses.h"
+#include "internal/DensityExpressions.h"
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace DensityPlugin {
+
+/** Knots origin + k spacing of a piecewise cubic table, as a function of some variable, and
+ * the range [lo, hi] of that variable over which the table is defined. */
+struct KnotGrid {
+    double spacing, origin, lo, hi;
+};
+
+/** The knots of the piecewise cubic tables (Continuous1DFunction, LammpsSplineFunction) that
+ * the expressions call with an argument linear in the variable (e.g. dens(r), rphi(10*r),
+ * F(rho)). */
+std::vector<KnotGrid> findKnots(const CustomDensityForce& force, const std::vector<std::string>& expressions,
+                                const std::string& variable);
+
+/**
+ * Cubic Hermite coefficients of g (g(x, g') returns the value and sets the derivative) on the
+ * nodes x_k = lo + k dr, k = 0..n (the last evaluated at lastNode instead), written as
+ * c0..c3 of interval k at table[k * stride + slot]; ratio[k] is raised to the interval's error
+ * ratio, checked as described for CpuDensityTables (infinite where g is not finite), with
+ * the global error scale taken over the nodes x >= globalFrom; place[k] says where it peaked.
+ */
+void hermiteTable(const std::function<double(double, double&)>& g, double lo, double dr, int n, double lastNode,
+                  double globalFrom, double* table, int stride, int slot, std::vector<double>& ratio,
+                  std::vector<std::string>& place, const std::string& name);
+
+/**
+ * Tables of f_ab, f_ba and phi_ab (or r phi_ab, if that needs fewer intervals, as it does when
+ * phi ~ 1/r at small r) for every ordered pair of types on a uniform grid over
+ * [rlo, cutoff], built from exact values and derivatives (Lepton) at the nodes: on each
+ * interval f is the cubic Hermite interpolant, and the force uses its exact derivative (so
+ * forces remain the gradient of the tabulated energy).
+ *
+ * The error bound is checked, not assumed: at three points of every interval (its midpoint,
+ * where the value error of a Hermite cubic peaks, and t = 1/2 +- sqrt(3)/6, where its
+ * derivative error peaks) the tabulated value and derivative are compared with the exact ones,
+ * and an interval meets the bound only if every error there is at most Tolerance times the larger of
+ * the largest |g| (respectively |g'|) at the nodes beyond cutoff / 4 and that at the nodes of
+ * the same or an adjacent sixteenth of the range (so relative to the function's magnitude
+ * where pairs are, and relative to its local magnitude where it grows steeply at small r).
+ * An interval where the bound is not met (one holding a kink or a step of the function, or a
+ * value that is not finite) is flagged: the pair loops evaluate pairs falling in it exactly
+ * with Lepton, as they do pairs closer than rlo.  A grid is accepted when at most 1/32 of its
+ * intervals are flagged; the grid is refined (up to MaxIntervals intervals; grids through the
+ * knots of tabulated functions of r are tried first, see findKnotSpacings()), and where a
+ * function is singular or steep near r = 0 the table starts at a larger rlo.  If no grid is
+ * accepted (e.g. a Discrete1DFunction of r with many steps), or evaluating a function records
+ * an error, build() returns false and the kernel evaluates every pair exactly.  Set the environment
+ * variable OPENMM_DENSITY_CPU_VERBOSE=1 to see each grid tried and its worst point.
+ */
+class CpuDensityTables {
+public:
+    static constexpr double Tolerance = 1e-10;
+    static constexpr int MaxIntervals = 16384;
+    /** Tabulate the functions for the current parameter values of expressions; false if the
+     * bound cannot be met.  description says what was done (grid, largest error found). */
+    bool build(DensityExpressions& expressions, double cutoff, const std::vector<double>& knotSpacings,
+               std::string& description);
+    /**
+     * Knot spacings, in r, of the piecewise cubic tables (Continuous1DFunction,
+     * LammpsSplineFunction) that the given expressions call with an argument linear in r, such
+     * as dens(r) or rphi(10*r).  A grid whose nodes are the knots reproduces such a function
+     * exactly, so build() tries these grids (knots every spacing / 2^k, ending at the cutoff)
+     * before uniform ones.
+     */
+    static std::vector<double> findKnotSpacings(const CustomDensityForce& force, const std::vector<std::string>& expressions);
+    CpuDensity::Tables getTables() const;
+    size_t getMemoryBytes() const {
+        return storage.capacity() * sizeof(double) + offsets.capacity() * sizeof(int);
+    }
+    /** The largest error found, as a fraction of the allowed error (<= 1 when built). */
+    double getErrorRatio() const {
+        return errorRatio;
+    }
+    /** Intervals where the bound is not met (their pairs are evaluated exactly). */
+    int getNumExactIntervals() const {
+        return exactIntervals;
+    }
+private:
+    struct GridCheck {
+        bool valid;      // false: evaluating the functions recorded an error
+        int flagged;     // intervals above the bound, flagged for exact evaluation
+        double worst;    // the largest error ratio of the other intervals (<= 1)
+        double excess;   // what refining must bring below 1: the (n/32 + 1)-th largest interval ratio
+    };
+    // Fill the tables on (rlo, n) and check them.
+    GridCheck tryGrid(DensityExpressions& expressions, double cutoff, double rlo, int n, bool pairTimesR);
+    std::vector<double> storage;  // over-allocated for 64 byte alignment
+    double* coefficients = nullptr;
+    std::vector<int> offsets;
+    int numTypes = 0, stride = 8, n = 0;
+    double rlo = 0, invdr = 0, cutoff2 = 0, errorRatio = 0;
+    int exactIntervals = 0;
+    bool pairTimesR = false;
+    std::string worstPlace;     // where tryGrid found its largest error (below the bound)
+    std::string flaggedPlaces;  // and the first intervals it flagged (for OPENMM_DENSITY_CPU_VERBOSE)
+};
+
+} // namespace DensityPlugin
+
+#endif
