@@ -9,7 +9,7 @@
  *  - EAM tables (Cu_u3, LAMMPS' splines and OpenMM's) on grids through their knots, with no
  *    out-of-range table evaluation;
  *  - energies within 1e-8 (relative) of the Reference kernel for the 2D Lucy drop (h = 5) and
- *    FCC copper. */
+ *    FCC copper; the drop's short-ranged pair function tabulated to the end of its range. */
 
 #include "TestCpuUtilities.h"
 #include "EAMPotential.h"
@@ -226,7 +226,14 @@ void testModelEnergies() {
     };
     if (drop.size() != 2107)
         fail("the drop has " + to_string(drop.size()) + " particles");
-    compareWithReference(makeDrop, drop, NULL, "2D Lucy drop N = 2107, h = 5", 1e-8);
+    // Forces to 1e-8 of the largest: the tables hold each pair function to 1e-10 of its own
+    // scale (|phi'| up to 2.8 here), and the net forces of this near-equilibrium drop are
+    // an order of magnitude smaller than the pair terms they sum.
+    map<string, string> info = compareWithReference(makeDrop, drop, NULL, "2D Lucy drop N = 2107, h = 5", 1e-8, 1e-8);
+    // phi = lucy2d(r, 1) ends far inside the cutoff: its error scale is its own, so the intervals
+    // where it goes smoothly to zero meet the bound; only the one holding r = 1 is exact.
+    if (info["tabulated"] != "1" || stoi(info["exactIntervals"]) > 2)
+        fail("2D Lucy drop: " + info["exactIntervals"] + " intervals evaluated exactly (at most 2 expected): " + info["tables"]);
     if (haveCopper()) {
         EAMPotential cu(CU_POTENTIAL);
         vector<Vec3> positions = fcc(10, 0.3615, random, 0.008);

@@ -90,13 +90,25 @@ inline __m512d squared8(__m512d dx, __m512d dy, __m512d dz) {
     return _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
 }
 
+// 1 / sqrt(r2) from the 14-bit estimate and two Newton steps (14 -> 28 -> 56 bits): within a
+// few units in the last place, and much cheaper than vsqrtpd plus vdivpd, which share one
+// unpipelined divider (about 16 cycles per 8 lanes each) and dominated the pair loops.
+// r2 = 0 gives NaN (never a listed pair: such pairs are closer than rlo or masked off).
+inline __m512d inverseRoot8(__m512d r2) {
+    const __m512d half = _mm512_set1_pd(0.5), threeHalves = _mm512_set1_pd(1.5);
+    const __m512d h = _mm512_mul_pd(half, r2);
+    __m512d y = _mm512_rsqrt14_pd(r2);
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(h, y), y, threeHalves));
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(h, y), y, threeHalves));
+    return y;
+}
+
 void densityPassExplicit(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                          const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
     const double* xyzm = p.xyzm;
     const double* table = tables.coefficients + tables.pairOffset[0];
     const __m512d cutoff2 = _mm512_set1_pd(tables.cutoff2), rlo2 = _mm512_set1_pd(tables.rlo2);
     alignas(64) int offset[8], rowOffset[8];
-    alignas(64) double toNeighbor[8];
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
         const int i = segment.i;
@@ -111,7 +123,7 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
             __m512d dx, dy, dz, mj;
             separations8(xyzm, js + k, xi, yi, zi, dx, dy, dz, mj, offset);
             const __m512d r2 = squared8(dx, dy, dz);
-            const __m512d t = locate8(_mm512_sqrt_pd(r2), tables, rowOffset);
+            const __m512d t = locate8(_mm512_mul_pd(r2, inverseRoot8(r2)), tables, rowOffset);
             __m512d c0, c1, c2, c3;
             load4x8(table, rowOffset, c0, c1, c2, c3);
             const __m512d f = cubic8(c0, c1, c2, c3, t);
@@ -119,9 +131,10 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
             const __mmask8 exact = within & (_mm512_cmp_pd_mask(r2, rlo2, _CMP_LT_OQ) | _mm512_cmp_pd_mask(f, f, _CMP_UNORD_Q));
             const __m512d used = _mm512_maskz_mov_pd(within & ~exact, f);
             sum = _mm512_fmadd_pd(mj, used, sum);
-            _mm512_store_pd(toNeighbor, _mm512_mul_pd(mi, used));
-            for (int l = 0; l < 8; l++)
-                rho[js[k + l]] += toNeighbor[l];
+            // The neighbours of one segment are distinct (the padding repeats the dummy, but
+            // adds 0 to it), so a gather and a scatter do the eight updates at once.
+            const __m256i jv = _mm256_loadu_si256((const __m256i*) (js + k));
+            _mm512_i32scatter_pd(rho, jv, _mm512_fmadd_pd(mi, used, _mm512_i32gather_pd(jv, rho, 8)), 8);
             nearCount += __builtin_popcount(exact);
         }
         rho[i] += _mm512_reduce_add_pd(sum);
@@ -164,7 +177,7 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
             separations8(xyzm, js + k, xi, yi, zi, dx, dy, dz, mj, offset);
             const __m512d fpj = _mm512_i32gather_pd(_mm256_loadu_si256((const __m256i*) (js + k)), dFdrho, 8);
             const __m512d r2 = squared8(dx, dy, dz);
-            const __m512d r = _mm512_sqrt_pd(r2), rinv = _mm512_div_pd(one, r);
+            const __m512d rinv = inverseRoot8(r2), r = _mm512_mul_pd(r2, rinv);
             const __m512d t = locate8(r, tables, rowOffset);
             __m512d f0, f1, f2, f3;
             load4x8(table, rowOffset, f0, f1, f2, f3);

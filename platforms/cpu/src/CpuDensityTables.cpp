@@ -70,7 +70,15 @@ void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g
     for (int k = 0; k <= n; k++)
         value[k] = g(k < n ? lo + k * dr : lastNode, slope[k]);
     // The scales of the allowed error: the largest |g| (|g'|) at nodes beyond globalFrom, and
-    // near the interval (the same or an adjacent sixteenth of the range).
+    // near the interval (the same or an adjacent sixteenth of the range).  A function that is
+    // zero from some node on (a pair function shorter-ranged than the cutoff) has its global
+    // scale from a quarter of its own range: else it would have none, and near the end of its
+    // range, where it goes smoothly to zero, every interval would fail the bound.
+    double supportEnd = lo;
+    for (int k = 0; k <= n; k++)
+        if (std::isfinite(value[k]) && std::isfinite(slope[k]) && (value[k] != 0.0 || slope[k] != 0.0))
+            supportEnd = (k < n ? lo + k * dr : lastNode);
+    globalFrom = std::min(globalFrom, lo + 0.25 * (supportEnd - lo));
     double globalValue = 0.0, globalSlope = 0.0;
     for (int k = 0; k <= n; k++) {
         if (!std::isfinite(value[k]) || !std::isfinite(slope[k]))

@@ -28,7 +28,8 @@ std::vector<KnotGrid> findKnots(const CustomDensityForce& force, const std::vect
  * nodes x_k = lo + k dr, k = 0..n (the last evaluated at lastNode instead), written as
  * c0..c3 of interval k at table[k * stride + slot]; ratio[k] is raised to the interval's error
  * ratio, checked as described for CpuDensityTables (infinite where g is not finite), with
- * the global error scale taken over the nodes x >= globalFrom; place[k] says where it peaked.
+ * the global error scale taken over the nodes x >= globalFrom (or from a quarter of the way to
+ * where g becomes identically zero, if that is sooner); place[k] says where it peaked.
  */
 void hermiteTable(const std::function<double(double, double&)>& g, double lo, double dr, int n, double lastNode,
                   double globalFrom, double* table, int stride, int slot, std::vector<double>& ratio,
@@ -45,7 +46,8 @@ void hermiteTable(const std::function<double(double, double&)>& g, double lo, do
  * where the value error of a Hermite cubic peaks, and t = 1/2 +- sqrt(3)/6, where its
  * derivative error peaks) the tabulated value and derivative are compared with the exact ones,
  * and an interval meets the bound only if every error there is at most Tolerance times the larger of
- * the largest |g| (respectively |g'|) at the nodes beyond cutoff / 4 and that at the nodes of
+ * the largest |g| (respectively |g'|) at the nodes beyond a quarter of its range (the cutoff, or
+ * where g becomes identically zero if that is sooner) and that at the nodes of
  * the same or an adjacent sixteenth of the range (so relative to the function's magnitude
  * where pairs are, and relative to its local magnitude where it grows steeply at small r).
  * An interval where the bound is not met (one holding a kink or a step of the function, or a
