@@ -82,16 +82,34 @@ private:
     struct ThreadData;
     /** Positions, neighbour list, parameters and tables for the current state. */
     void prepare(OpenMM::ContextImpl& context);
+    /** Before pass 1: prepare(), the self densities, the views the passes read. */
+    void beginEvaluation(OpenMM::ContextImpl& context);
     /** Pass 1: rho, F and F' of every particle (sorted order); returns sum_i F. */
     double computeDensities(OpenMM::ContextImpl& context);
     /** Pass 2: pair forces, phi and (optionally) virials, added to the outputs (System order). */
     double computePairTerms(std::vector<OpenMM::Vec3>* forces, std::vector<std::vector<double> >* virials);
+    /** Both passes in one visit of the thread pool; returns the energy. */
+    double computeEnergyAndForces(OpenMM::ContextImpl& context, std::vector<OpenMM::Vec3>* forces);
+    // The phases of the passes, per thread, and what follows them on the calling thread.
+    void densityThread(int thread);
+    void embeddingThread(int thread);
+    double finishDensities();
+    void forceThread(int thread, bool virial);
+    void gatherThread(int thread, std::vector<OpenMM::Vec3>* forces, std::vector<std::vector<double> >* virials);
+    double pairEnergy() const;
     void computeParameterDerivatives(OpenMM::ContextImpl& context);
     template <class Visit>
     void forEachPair(int thread, Visit visit);
     void exactPairDensity(ThreadData& data, int i, int j, double r);
     void exactPairForce(ThreadData& data, int i, int j, double dx, double dy, double dz, double r2, bool virial);
+    /** body(thread) on every thread; throws the first thread's error. */
     void runThreads(const std::function<void(int)>& body);
+    /** The phases one after another in one visit of the pool, the threads meeting at a barrier
+     * between them; after an error no further phase runs.  Returns the first phase that
+     * recorded an error, or -1. */
+    int runPhases(const std::vector<std::function<void(int)> >& phases);
+    /** Throw the error of the first thread that recorded one in phases fromPhase..toPhase. */
+    void throwThreadError(int fromPhase, int toPhase);
     void refreshParticles();
     void setEmbeddingWeights();
     CpuDensity::Particles particleView() const;
@@ -114,6 +132,8 @@ private:
     std::vector<bool> embeddingUsesParameter;
     std::vector<double> sortedWeight, selfDensity, rho, dFdrho;  // sorted order (selfDensity: per type)
     std::vector<int> sortedType, rank;                            // rank: System index -> sorted index
+    CpuDensity::Particles currentParticles;  // what the passes of the current evaluation read
+    CpuDensity::Tables currentTables;
     int numListBuilds = 0, numTableBuilds = 0;
 };
 

@@ -6,6 +6,7 @@
 #include "openmm/OpenMMException.h"
 #include "ReferencePlatform.h"
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -24,9 +25,11 @@ struct CpuCalcCustomDensityForceKernel::ThreadData {
     AlignedDoubles force;  // x, y, z, (unused) per particle
     vector<NearPair> near;
     vector<double> rhoMin, rhoMax;  // per type, over the thread's particles
-    double energy = 0;
+    double energy = 0;      // sum of F over the thread's particles
+    double pairEnergy = 0;  // sum of phi over the thread's pairs
     bool notFinite = false;
     string error;
+    int errorPhase = -1;    // the phase (of runPhases) that recorded error, or -1
 };
 
 namespace {
@@ -184,19 +187,44 @@ void CpuCalcCustomDensityForceKernel::copyParametersToContext(ContextImpl& conte
 }
 
 void CpuCalcCustomDensityForceKernel::runThreads(const std::function<void(int)>& body) {
-    for (ThreadData& data : threadData)
+    runPhases({body});
+    throwThreadError(0, (int) 1e9);
+}
+
+int CpuCalcCustomDensityForceKernel::runPhases(const vector<std::function<void(int)> >& phases) {
+    for (ThreadData& data : threadData) {
         data.error.clear();
+        data.errorPhase = -1;
+    }
+    SpinBarrier barrier(threadData.size());
+    std::atomic<bool> failed(false);
     runOnThreads(cpuData.threads, [&](int thread) {
-        try {
-            clearExpressionError();
-            body(thread);
-        }
-        catch (const std::exception& e) {
-            threadData[thread].error = e.what();
+        for (size_t phase = 0; phase < phases.size(); phase++) {
+            if (phase > 0)
+                barrier.wait();
+            if (failed.load(std::memory_order_acquire))
+                continue;  // (every thread sees the flag after the barrier: all skip alike)
+            try {
+                clearExpressionError();
+                phases[phase](thread);
+            }
+            catch (const std::exception& e) {
+                threadData[thread].error = e.what();
+                threadData[thread].errorPhase = phase;
+                failed.store(true, std::memory_order_release);
+            }
         }
     });
-    for (ThreadData& data : threadData)
-        if (!data.error.empty())
+    int first = -1;
+    for (const ThreadData& data : threadData)
+        if (data.errorPhase >= 0 && (first < 0 || data.errorPhase < first))
+            first = data.errorPhase;
+    return first;
+}
+
+void CpuCalcCustomDensityForceKernel::throwThreadError(int fromPhase, int toPhase) {
+    for (const ThreadData& data : threadData)
+        if (data.errorPhase >= fromPhase && data.errorPhase <= toPhase)
             throw OpenMMException(data.error);
 }
 
@@ -325,7 +353,7 @@ void CpuCalcCustomDensityForceKernel::exactPairForce(ThreadData& data, int i, in
     double dEdr = dFdrho[i] * sortedWeight[j] * dfij + dFdrho[j] * sortedWeight[i] * dfji;
     if (e.hasPair(ti, tj)) {
         double dphidr;
-        data.energy += e.pair(ti, tj, r, dphidr);
+        data.pairEnergy += e.pair(ti, tj, r, dphidr);
         dEdr += dphidr;
     }
     if (r == 0.0)
@@ -346,7 +374,7 @@ void CpuCalcCustomDensityForceKernel::exactPairForce(ThreadData& data, int i, in
     }
 }
 
-double CpuCalcCustomDensityForceKernel::computeDensities(ContextImpl& context) {
+void CpuCalcCustomDensityForceKernel::beginEvaluation(ContextImpl& context) {
     prepare(context);
     int numTypes = expressions->getNumTypes();
     selfDensity.assign(numTypes, 0.0);
@@ -357,62 +385,70 @@ double CpuCalcCustomDensityForceKernel::computeDensities(ContextImpl& context) {
             selfDensity[t] = expressions->density(t, t, 0.0, derivative);
         throwIfExpressionError("CustomDensityForce (density function)");
     }
-    // Pass 1 over the pairs, each thread into its own buffer.
-    Particles particles = particleView();
-    Tables table = tables.getTables();
-    const auto& lists = list.getThreadLists();
-    runThreads([&](int thread) {
-        ThreadData& data = threadData[thread];
-        const CpuDensityNeighborList::ThreadList& threadList = lists[thread];
-        std::fill(data.rho.begin() + threadList.low, data.rho.begin() + threadList.high, 0.0);
-        data.near.clear();
-        if (useTables) {
-            passes.density(particles, table, threadList.segments.data(), threadList.segments.size(),
-                           threadList.neighbors.data(), data.rho.data(), data.scratch.data(), data.near);
-            for (const NearPair& pair : data.near) {
-                const double* s = particles.shifts + 3 * pair.shift;
-                double dx = list.x[pair.i] + s[0] - list.x[pair.j], dy = list.y[pair.i] + s[1] - list.y[pair.j],
-                       dz = list.z[pair.i] + s[2] - list.z[pair.j];
-                exactPairDensity(data, pair.i, pair.j, std::sqrt(dx * dx + dy * dy + dz * dz));
-            }
+    currentParticles = particleView();
+    currentTables = tables.getTables();
+}
+
+void CpuCalcCustomDensityForceKernel::densityThread(int thread) {
+    // Pass 1 over the thread's pairs, into its own buffer.
+    ThreadData& data = threadData[thread];
+    const CpuDensityNeighborList::ThreadList& threadList = list.getThreadLists()[thread];
+    std::fill(data.rho.begin() + threadList.low, data.rho.begin() + threadList.high, 0.0);
+    data.near.clear();
+    if (useTables) {
+        passes.density(currentParticles, currentTables, threadList.segments.data(), threadList.segments.size(),
+                       threadList.neighbors.data(), data.rho.data(), data.scratch.data(), data.near);
+        for (const NearPair& pair : data.near) {
+            const double* s = currentParticles.shifts + 3 * pair.shift;
+            double dx = list.x[pair.i] + s[0] - list.x[pair.j], dy = list.y[pair.i] + s[1] - list.y[pair.j],
+                   dz = list.z[pair.i] + s[2] - list.z[pair.j];
+            exactPairDensity(data, pair.i, pair.j, std::sqrt(dx * dx + dy * dy + dz * dz));
         }
-        else
-            forEachPair(thread, [&](int i, int j, double dx, double dy, double dz, double r2) {
-                exactPairDensity(data, i, j, std::sqrt(r2));
-            });
-        throwIfExpressionError("CustomDensityForce (density function)");
-    });
-    // Sum the buffers; F(rho) and F'(rho) for each thread's share of the particles (from the
+    }
+    else
+        forEachPair(thread, [&](int i, int j, double dx, double dy, double dz, double r2) {
+            exactPairDensity(data, i, j, std::sqrt(r2));
+        });
+    throwIfExpressionError("CustomDensityForce (density function)");
+}
+
+void CpuCalcCustomDensityForceKernel::embeddingThread(int thread) {
+    // Sum the buffers; F(rho) and F'(rho) for the thread's share of the particles (from the
     // embedding tables where they cover rho, else exactly), and the range of rho per type.
-    runThreads([&](int thread) {
-        ThreadData& data = threadData[thread];
-        data.energy = 0.0;
-        data.notFinite = false;
-        data.rhoMin.assign(numTypes, INFINITY);
-        data.rhoMax.assign(numTypes, -INFINITY);
-        for (int k = list.first(thread); k < list.first(thread + 1); k++) {
-            const int type = sortedType[k];
-            double sum = (includeSelf ? sortedWeight[k] * selfDensity[type] : 0.0);
-            for (int t = 0; t < (int) lists.size(); t++)
-                if (k >= lists[t].low && k < lists[t].high)
-                    sum += threadData[t].rho[k];
-            rho[k] = sum;
-            if (!std::isfinite(sum)) {
-                data.notFinite = true;
-                continue;
-            }
-            data.rhoMin[type] = std::min(data.rhoMin[type], sum);
-            data.rhoMax[type] = std::max(data.rhoMax[type], sum);
-            double energy;
-            if (!embeddingTables.evaluate(type, sum, energy, dFdrho[k]))
-                energy = data.expressions->embedding(type, sum, sortedWeight[k], dFdrho[k]);
-            if (!std::isfinite(energy) || !std::isfinite(dFdrho[k]))
-                data.notFinite = true;
-            data.energy += energy;
+    const auto& lists = list.getThreadLists();
+    const int numTypes = expressions->getNumTypes();
+    ThreadData& data = threadData[thread];
+    data.energy = 0.0;
+    data.notFinite = false;
+    data.rhoMin.assign(numTypes, INFINITY);
+    data.rhoMax.assign(numTypes, -INFINITY);
+    for (int k = list.first(thread); k < list.first(thread + 1); k++) {
+        const int type = sortedType[k];
+        double sum = (includeSelf ? sortedWeight[k] * selfDensity[type] : 0.0);
+        for (int t = 0; t < (int) lists.size(); t++)
+            if (k >= lists[t].low && k < lists[t].high)
+                sum += threadData[t].rho[k];
+        rho[k] = sum;
+        if (!std::isfinite(sum)) {
+            data.notFinite = true;
+            continue;
         }
-        throwIfExpressionError("CustomDensityForce (embedding function)");
-    });
-    // New embedding tables where densities left the range of the current ones.
+        data.rhoMin[type] = std::min(data.rhoMin[type], sum);
+        data.rhoMax[type] = std::max(data.rhoMax[type], sum);
+        double energy;
+        if (!embeddingTables.evaluate(type, sum, energy, dFdrho[k]))
+            energy = data.expressions->embedding(type, sum, sortedWeight[k], dFdrho[k]);
+        if (!std::isfinite(energy) || !std::isfinite(dFdrho[k]))
+            data.notFinite = true;
+        data.energy += energy;
+    }
+    throwIfExpressionError("CustomDensityForce (embedding function)");
+}
+
+double CpuCalcCustomDensityForceKernel::finishDensities() {
+    // New embedding tables where densities left the range of the current ones (for later
+    // evaluations: this one has its F and F' already, exact where no table covered rho).
+    const int numTypes = expressions->getNumTypes();
     for (int t = 0; t < numTypes; t++) {
         double low = INFINITY, high = -INFINITY;
         for (const ThreadData& data : threadData) {
@@ -444,62 +480,92 @@ double CpuCalcCustomDensityForceKernel::computeDensities(ContextImpl& context) {
     return energy;
 }
 
-double CpuCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* forces, vector<vector<double> >* virials) {
-    bool virial = (virials != NULL);
-    int n = rho.size();
-    Particles particles = particleView();
-    Tables table = tables.getTables();
-    const auto& lists = list.getThreadLists();
-    runThreads([&](int thread) {
-        ThreadData& data = threadData[thread];
-        const CpuDensityNeighborList::ThreadList& threadList = lists[thread];
-        std::fill(data.force.data() + 4 * threadList.low, data.force.data() + 4 * threadList.high, 0.0);
-        if (virial) {
-            data.virial.resize(6 * (n + 1));
-            std::fill(data.virial.begin() + 6 * threadList.low, data.virial.begin() + 6 * threadList.high, 0.0);
-        }
-        data.energy = 0.0;
-        if (useTables) {
-            data.energy = passes.force(particles, table, threadList.segments.data(), threadList.segments.size(),
+double CpuCalcCustomDensityForceKernel::computeDensities(ContextImpl& context) {
+    beginEvaluation(context);
+    runThreads([&](int thread) { densityThread(thread); });
+    runThreads([&](int thread) { embeddingThread(thread); });
+    return finishDensities();
+}
+
+void CpuCalcCustomDensityForceKernel::forceThread(int thread, bool virial) {
+    // Pass 2 over the thread's pairs, into its own force (and virial) buffers.
+    ThreadData& data = threadData[thread];
+    const CpuDensityNeighborList::ThreadList& threadList = list.getThreadLists()[thread];
+    std::fill(data.force.data() + 4 * threadList.low, data.force.data() + 4 * threadList.high, 0.0);
+    if (virial) {
+        data.virial.resize(6 * (rho.size() + 1));
+        std::fill(data.virial.begin() + 6 * threadList.low, data.virial.begin() + 6 * threadList.high, 0.0);
+    }
+    data.pairEnergy = 0.0;
+    if (useTables) {
+        data.pairEnergy = passes.force(currentParticles, currentTables, threadList.segments.data(), threadList.segments.size(),
                                        threadList.neighbors.data(), dFdrho.data(), data.force.data(),
                                        virial ? data.virial.data() : NULL, data.scratch.data());
-            for (const NearPair& pair : data.near) {
-                const double* s = particles.shifts + 3 * pair.shift;
-                double dx = list.x[pair.i] + s[0] - list.x[pair.j], dy = list.y[pair.i] + s[1] - list.y[pair.j],
-                       dz = list.z[pair.i] + s[2] - list.z[pair.j];
-                exactPairForce(data, pair.i, pair.j, dx, dy, dz, dx * dx + dy * dy + dz * dz, virial);
-            }
+        for (const NearPair& pair : data.near) {
+            const double* s = currentParticles.shifts + 3 * pair.shift;
+            double dx = list.x[pair.i] + s[0] - list.x[pair.j], dy = list.y[pair.i] + s[1] - list.y[pair.j],
+                   dz = list.z[pair.i] + s[2] - list.z[pair.j];
+            exactPairForce(data, pair.i, pair.j, dx, dy, dz, dx * dx + dy * dy + dz * dz, virial);
         }
-        else
-            forEachPair(thread, [&](int i, int j, double dx, double dy, double dz, double r2) {
-                exactPairForce(data, i, j, dx, dy, dz, r2, virial);
-            });
-        throwIfExpressionError("CustomDensityForce (pair function)");
-    });
+    }
+    else
+        forEachPair(thread, [&](int i, int j, double dx, double dy, double dz, double r2) {
+            exactPairForce(data, i, j, dx, dy, dz, r2, virial);
+        });
+    throwIfExpressionError("CustomDensityForce (pair function)");
+}
+
+void CpuCalcCustomDensityForceKernel::gatherThread(int thread, vector<Vec3>* forces, vector<vector<double> >* virials) {
+    // Sum the threads' buffers for this thread's particles into the outputs (System order).
+    const auto& lists = list.getThreadLists();
     const vector<int>& order = list.getOrder();
-    runThreads([&](int thread) {
-        for (int k = list.first(thread); k < list.first(thread + 1); k++) {
-            double f[3] = {0, 0, 0}, w[6] = {0, 0, 0, 0, 0, 0};
-            for (int t = 0; t < (int) lists.size(); t++)
-                if (k >= lists[t].low && k < lists[t].high) {
-                    const ThreadData& data = threadData[t];
-                    for (int c = 0; c < 3; c++)
-                        f[c] += data.force[4 * k + c];
-                    if (virial)
-                        for (int c = 0; c < 6; c++)
-                            w[c] += data.virial[6 * k + c];
-                }
-            if (forces != NULL)
-                (*forces)[order[k]] += Vec3(f[0], f[1], f[2]);
-            if (virial)
-                for (int c = 0; c < 6; c++)
-                    (*virials)[order[k]][c] += w[c];
-        }
-    });
+    const bool virial = (virials != NULL);
+    for (int k = list.first(thread); k < list.first(thread + 1); k++) {
+        double f[3] = {0, 0, 0}, w[6] = {0, 0, 0, 0, 0, 0};
+        for (int t = 0; t < (int) lists.size(); t++)
+            if (k >= lists[t].low && k < lists[t].high) {
+                const ThreadData& data = threadData[t];
+                for (int c = 0; c < 3; c++)
+                    f[c] += data.force[4 * k + c];
+                if (virial)
+                    for (int c = 0; c < 6; c++)
+                        w[c] += data.virial[6 * k + c];
+            }
+        if (forces != NULL)
+            (*forces)[order[k]] += Vec3(f[0], f[1], f[2]);
+        if (virial)
+            for (int c = 0; c < 6; c++)
+                (*virials)[order[k]][c] += w[c];
+    }
+}
+
+double CpuCalcCustomDensityForceKernel::pairEnergy() const {
     double energy = 0.0;
     for (const ThreadData& data : threadData)
-        energy += data.energy;
+        energy += data.pairEnergy;
     return energy;
+}
+
+double CpuCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* forces, vector<vector<double> >* virials) {
+    runThreads([&](int thread) { forceThread(thread, virials != NULL); });
+    runThreads([&](int thread) { gatherThread(thread, forces, virials); });
+    return pairEnergy();
+}
+
+double CpuCalcCustomDensityForceKernel::computeEnergyAndForces(ContextImpl& context, vector<Vec3>* forces) {
+    // Both passes in one visit of the thread pool (see CpuDensityThreads.h), the phases
+    // separated by barriers; errors are reported in the order the separate passes would meet
+    // them: pass 1 and the embedding, then non-finite densities or F, then pass 2.
+    beginEvaluation(context);
+    int failed = runPhases({[&](int thread) { densityThread(thread); }, [&](int thread) { embeddingThread(thread); },
+                            [&](int thread) { forceThread(thread, false); },
+                            [&](int thread) { gatherThread(thread, forces, NULL); }});
+    if (failed >= 0 && failed <= 1)
+        throwThreadError(0, 1);
+    double energy = finishDensities();
+    if (failed >= 2)
+        throwThreadError(2, 3);
+    return energy + pairEnergy();
 }
 
 void CpuCalcCustomDensityForceKernel::computeParameterDerivatives(ContextImpl& context) {
@@ -541,8 +607,7 @@ double CpuCalcCustomDensityForceKernel::execute(ContextImpl& context, bool inclu
         std::lock_guard<std::mutex> guard(lastKernelLock);
         lastKernel = this;
     }
-    double energy = computeDensities(context);
-    energy += computePairTerms(includeForces ? referenceData(context).forces : NULL, NULL);
+    double energy = computeEnergyAndForces(context, includeForces ? referenceData(context).forces : NULL);
     computeParameterDerivatives(context);
     if (includeEnergy && !std::isfinite(energy))
         throw OpenMMException("CustomDensityForce: the energy is not finite");

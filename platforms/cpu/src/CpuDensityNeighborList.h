@@ -6,22 +6,11 @@
  * than skin / 2 (or the periodic box has changed). */
 
 #include "CpuDensityPasses.h"
+#include "CpuDensityThreads.h"
 #include "openmm/Vec3.h"
-#include "openmm/internal/ThreadPool.h"
-#include <functional>
 #include <vector>
 
 namespace DensityPlugin {
-
-/** Run body(thread) on every thread of the pool (on the calling thread if there is just one). */
-inline void runOnThreads(OpenMM::ThreadPool& threads, const std::function<void(int)>& body) {
-    if (threads.getNumThreads() == 1) {
-        body(0);
-        return;
-    }
-    threads.execute([&](OpenMM::ThreadPool& pool, int thread) { body(thread); });
-    threads.waitForThreads();
-}
 
 /**
  * Particles are sorted by cell (for locality); everything the passes see is in that order.

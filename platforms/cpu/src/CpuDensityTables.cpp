@@ -202,6 +202,19 @@ CpuDensityTables::GridCheck CpuDensityTables::tryGrid(DensityExpressions& expres
             worstPlace = place[k];
         }
     }
+    // Where phi's table is zero to the end (a pair function of short range): the force loops
+    // skip phi beyond it.
+    int end = n;
+    while (end > 0) {
+        bool zero = true;
+        for (int p = 0; p < numTypes * numTypes && zero; p++)
+            for (int c = 0; c < 4; c++)
+                zero &= (coefficients[offsets[p] + (size_t) (end - 1) * stride + stride - 4 + c] == 0.0);
+        if (!zero)
+            break;
+        end--;
+    }
+    pairEnd = rlo + end / invdr;
     return check;
 }
 
@@ -453,17 +466,6 @@ CpuDensity::Tables CpuDensityTables::getTables() const {
     tables.cutoff2 = cutoff2;
     tables.rlo2 = rlo * rlo;
     tables.pairTimesR = (pairTimesR ? 1 : 0);
-    // Where phi's table is zero to the end (a pair function of short range).
-    int end = n;
-    while (end > 0) {
-        bool zero = true;
-        for (int p = 0; p < numTypes * numTypes && zero; p++)
-            for (int c = 0; c < 4; c++)
-                zero &= (coefficients[offsets[p] + (size_t) (end - 1) * stride + stride - 4 + c] == 0.0);
-        if (!zero)
-            break;
-        end--;
-    }
-    tables.pairEnd = rlo + end / invdr;
+    tables.pairEnd = pairEnd;
     return tables;
 }

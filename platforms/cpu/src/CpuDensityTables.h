@@ -102,6 +102,7 @@ private:
     std::vector<int> offsets;
     int numTypes = 0, stride = 8, n = 0;
     double rlo = 0, invdr = 0, cutoff2 = 0, errorRatio = 0;
+    double pairEnd = 0;  // phi's coefficients are all zero from this distance on
     int exactIntervals = 0;
     bool pairTimesR = false;
     std::string worstPlace;     // where tryGrid found its largest error (below the bound)
