@@ -16,6 +16,7 @@
 #define CPU_DENSITY_VARIANT_WIDTH 8
 #include "CpuDensityPassesImpl.h"
 
+#include <algorithm>
 #include <immintrin.h>
 
 namespace DensityPlugin {
@@ -103,12 +104,18 @@ inline __m512d inverseRoot8(__m512d r2) {
     return y;
 }
 
+// Pairs per block of the two-stage loops below (a multiple of 8).
+const int Block = 64;
+
+// Pass 1, one type, in two stages per block of a segment's pairs (as pass 2 below: the table
+// rows are found for the whole block before any is loaded).
 void densityPassExplicit(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                          const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
     const double* xyzm = p.xyzm;
     const double* table = tables.coefficients + tables.pairOffset[0];
     const __m512d cutoff2 = _mm512_set1_pd(tables.cutoff2), rlo2 = _mm512_set1_pd(tables.rlo2);
-    alignas(64) int offset[8], rowOffset[8];
+    alignas(64) int offset[8], rowOffset[Block];
+    alignas(64) double st[Block], sr2[Block], sm[Block];
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
         const int i = segment.i;
@@ -119,23 +126,33 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
         const int count = segment.end - segment.start;
         __m512d sum = _mm512_setzero_pd();
         int nearCount = 0;
-        for (int k = 0; k < count; k += 8) {
-            __m512d dx, dy, dz, mj;
-            separations8(xyzm, js + k, xi, yi, zi, dx, dy, dz, mj, offset);
-            const __m512d r2 = squared8(dx, dy, dz);
-            const __m512d t = locate8(_mm512_mul_pd(r2, inverseRoot8(r2)), tables, rowOffset);
-            __m512d c0, c1, c2, c3;
-            load4x8(table, rowOffset, c0, c1, c2, c3);
-            const __m512d f = cubic8(c0, c1, c2, c3, t);
-            const __mmask8 within = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ);
-            const __mmask8 exact = within & (_mm512_cmp_pd_mask(r2, rlo2, _CMP_LT_OQ) | _mm512_cmp_pd_mask(f, f, _CMP_UNORD_Q));
-            const __m512d used = _mm512_maskz_mov_pd(within & ~exact, f);
-            sum = _mm512_fmadd_pd(mj, used, sum);
-            // The neighbours of one segment are distinct (the padding repeats the dummy, but
-            // adds 0 to it), so a gather and a scatter do the eight updates at once.
-            const __m256i jv = _mm256_loadu_si256((const __m256i*) (js + k));
-            _mm512_i32scatter_pd(rho, jv, _mm512_fmadd_pd(mi, used, _mm512_i32gather_pd(jv, rho, 8)), 8);
-            nearCount += __builtin_popcount(exact);
+        for (int from = 0; from < count; from += Block) {
+            const int size = std::min(Block, count - from);
+            // Stage 1: distances and table rows.
+            for (int k = 0; k < size; k += 8) {
+                __m512d dx, dy, dz, mj;
+                separations8(xyzm, js + from + k, xi, yi, zi, dx, dy, dz, mj, offset);
+                const __m512d r2 = squared8(dx, dy, dz);
+                _mm512_store_pd(st + k, locate8(_mm512_mul_pd(r2, inverseRoot8(r2)), tables, rowOffset + k));
+                _mm512_store_pd(sr2 + k, r2);
+                _mm512_store_pd(sm + k, mj);
+            }
+            // Stage 2: f from the tables, into rho_i and (gathered and scattered) rho_j.
+            for (int k = 0; k < size; k += 8) {
+                __m512d c0, c1, c2, c3;
+                load4x8(table, rowOffset + k, c0, c1, c2, c3);
+                const __m512d f = cubic8(c0, c1, c2, c3, _mm512_load_pd(st + k));
+                const __m512d r2 = _mm512_load_pd(sr2 + k);
+                const __mmask8 within = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ);
+                const __mmask8 exact = within & (_mm512_cmp_pd_mask(r2, rlo2, _CMP_LT_OQ) | _mm512_cmp_pd_mask(f, f, _CMP_UNORD_Q));
+                const __m512d used = _mm512_maskz_mov_pd(within & ~exact, f);
+                sum = _mm512_fmadd_pd(_mm512_load_pd(sm + k), used, sum);
+                // The neighbours of one segment are distinct (the padding repeats the dummy, but
+                // adds 0 to it), so a gather and a scatter do the eight updates at once.
+                const __m256i jv = _mm256_loadu_si256((const __m256i*) (js + from + k));
+                _mm512_i32scatter_pd(rho, jv, _mm512_fmadd_pd(mi, used, _mm512_i32gather_pd(jv, rho, 8)), 8);
+                nearCount += __builtin_popcount(exact);
+            }
         }
         rho[i] += _mm512_reduce_add_pd(sum);
         if (nearCount > 0)
@@ -152,15 +169,21 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
     }
 }
 
+// Pass 2, one type, no virials, in two stages per block of a segment's pairs: first the
+// separations, distances and table rows of the whole block, then the tables and forces.  In a
+// single loop each lane's table load waits on its distance (gather, 1/sqrt, locate, through
+// memory), a chain longer than the out-of-order window can hide; staged, the rows are known
+// well before they are loaded.
 template <bool RPHI>
 double forcePassExplicit(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                          const int* neighbors, const double* dFdrho, double* force) {
     const double* xyzm = p.xyzm;
     const double* table = tables.coefficients + tables.pairOffset[0];
     const __m512d cutoff2 = _mm512_set1_pd(tables.cutoff2), rlo2 = _mm512_set1_pd(tables.rlo2);
-    const __m512d invdr = _mm512_set1_pd(tables.invdr), one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
+    const __m512d invdr = _mm512_set1_pd(tables.invdr), zero = _mm512_setzero_pd();
     const __m512d pairEnd = _mm512_set1_pd(tables.pairEnd);
-    alignas(64) int offset[8], rowOffset[8];
+    alignas(64) int offset[Block], rowOffset[Block];
+    alignas(64) double sx[Block], sy[Block], sz[Block], sr[Block], srinv[Block], st[Block], sw[Block];
     double energy = 0.0;
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
@@ -169,42 +192,58 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
         const __m512d xi = _mm512_set1_pd(xyzm[4 * i] + shift[0]), yi = _mm512_set1_pd(xyzm[4 * i + 1] + shift[1]),
                       zi = _mm512_set1_pd(xyzm[4 * i + 2] + shift[2]), mi = _mm512_set1_pd(xyzm[4 * i + 3]);
         const __m512d fpi = _mm512_set1_pd(dFdrho[i]);
-        const int* js = neighbors + segment.start;
-        const int count = segment.end - segment.start;
         __m512d fx = zero, fy = zero, fz = zero, pairEnergy = zero;
-        for (int k = 0; k < count; k += 8) {
-            __m512d dx, dy, dz, mj;
-            separations8(xyzm, js + k, xi, yi, zi, dx, dy, dz, mj, offset);
-            const __m512d fpj = _mm512_i32gather_pd(_mm256_loadu_si256((const __m256i*) (js + k)), dFdrho, 8);
-            const __m512d r2 = squared8(dx, dy, dz);
-            const __m512d rinv = inverseRoot8(r2), r = _mm512_mul_pd(r2, rinv);
-            const __m512d t = locate8(r, tables, rowOffset);
-            __m512d f0, f1, f2, f3;
-            load4x8(table, rowOffset, f0, f1, f2, f3);
-            const __m512d densitySlope = cubicSlope8(f1, f2, f3, t);
-            __m512d phi = zero, dphidr = zero;
-            if (_mm512_cmp_pd_mask(r, pairEnd, _CMP_LT_OQ) != 0) {
-                // (Skipped where phi's table is zero for all eight: short-ranged pair functions.)
-                __m512d q0, q1, q2, q3;
-                load4x8(table + 4, rowOffset, q0, q1, q2, q3);
-                const __m512d tabulated = cubic8(q0, q1, q2, q3, t);
-                const __m512d tabulatedSlope = _mm512_mul_pd(cubicSlope8(q1, q2, q3, t), invdr);
-                // With RPHI the table holds r phi: phi = (r phi) / r, phi' = ((r phi)' - phi) / r.
-                phi = (RPHI ? _mm512_mul_pd(tabulated, rinv) : tabulated);
-                dphidr = (RPHI ? _mm512_mul_pd(_mm512_sub_pd(tabulatedSlope, phi), rinv) : tabulatedSlope);
+        for (int from = segment.start; from < segment.end; from += Block) {
+            const int* js = neighbors + from;
+            const int count = std::min(Block, segment.end - from);
+            // Stage 1: geometry and table rows.
+            for (int k = 0; k < count; k += 8) {
+                __m512d dx, dy, dz, mj;
+                separations8(xyzm, js + k, xi, yi, zi, dx, dy, dz, mj, offset + k);
+                const __m512d fpj = _mm512_i32gather_pd(_mm256_loadu_si256((const __m256i*) (js + k)), dFdrho, 8);
+                const __m512d r2 = squared8(dx, dy, dz);
+                const __m512d rinv = inverseRoot8(r2), r = _mm512_mul_pd(r2, rinv);
+                _mm512_store_pd(st + k, locate8(r, tables, rowOffset + k));
+                _mm512_store_pd(sx + k, dx);
+                _mm512_store_pd(sy + k, dy);
+                _mm512_store_pd(sz + k, dz);
+                // Masked pairs (beyond the cutoff, closer than rlo: the latter are done exactly)
+                // get r = +inf, which no test below passes.
+                const __mmask8 use = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(r2, rlo2, _CMP_NLT_UQ);
+                _mm512_store_pd(sr + k, _mm512_mask_mov_pd(_mm512_set1_pd(INFINITY), use, r));
+                _mm512_store_pd(srinv + k, rinv);
+                _mm512_store_pd(sw + k, _mm512_fmadd_pd(fpj, mi, _mm512_mul_pd(fpi, mj)));  // F'_i m_j + F'_j m_i
             }
-            const __m512d weights = _mm512_fmadd_pd(fpj, mi, _mm512_mul_pd(fpi, mj));  // F'_i m_j + F'_j m_i
-            const __m512d dEdr = _mm512_fmadd_pd(_mm512_mul_pd(weights, densitySlope), invdr, dphidr);
-            const __mmask8 use = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(r2, rlo2, _CMP_NLT_UQ) &
-                                 _mm512_cmp_pd_mask(dEdr, dEdr, _CMP_ORD_Q);
-            pairEnergy = _mm512_mask_add_pd(pairEnergy, use, pairEnergy, phi);
-            const __mmask8 push = use & _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
-            const __m512d scale = _mm512_maskz_mov_pd(push, _mm512_mul_pd(_mm512_sub_pd(zero, dEdr), rinv));
-            const __m512d gx = _mm512_mul_pd(scale, dx), gy = _mm512_mul_pd(scale, dy), gz = _mm512_mul_pd(scale, dz);
-            fx = _mm512_add_pd(fx, gx);
-            fy = _mm512_add_pd(fy, gy);
-            fz = _mm512_add_pd(fz, gz);
-            subtract3x8(force, offset, gx, gy, gz);
+            // Stage 2: tables, forces.
+            for (int k = 0; k < count; k += 8) {
+                const __m512d t = _mm512_load_pd(st + k), r = _mm512_load_pd(sr + k), rinv = _mm512_load_pd(srinv + k);
+                __m512d f0, f1, f2, f3;
+                load4x8(table, rowOffset + k, f0, f1, f2, f3);
+                const __m512d densitySlope = cubicSlope8(f1, f2, f3, t);
+                __m512d phi = zero, dphidr = zero;
+                if (_mm512_cmp_pd_mask(r, pairEnd, _CMP_LT_OQ) != 0) {
+                    // (Skipped where phi's table is zero for all eight: short-ranged pair functions.)
+                    __m512d q0, q1, q2, q3;
+                    load4x8(table + 4, rowOffset + k, q0, q1, q2, q3);
+                    const __m512d tabulated = cubic8(q0, q1, q2, q3, t);
+                    const __m512d tabulatedSlope = _mm512_mul_pd(cubicSlope8(q1, q2, q3, t), invdr);
+                    // With RPHI the table holds r phi: phi = (r phi) / r, phi' = ((r phi)' - phi) / r.
+                    phi = (RPHI ? _mm512_mul_pd(tabulated, rinv) : tabulated);
+                    dphidr = (RPHI ? _mm512_mul_pd(_mm512_sub_pd(tabulatedSlope, phi), rinv) : tabulatedSlope);
+                }
+                const __m512d dEdr = _mm512_fmadd_pd(_mm512_mul_pd(_mm512_load_pd(sw + k), densitySlope), invdr, dphidr);
+                const __mmask8 use = _mm512_cmp_pd_mask(r, _mm512_set1_pd(INFINITY), _CMP_LT_OQ) &
+                                     _mm512_cmp_pd_mask(dEdr, dEdr, _CMP_ORD_Q);
+                pairEnergy = _mm512_mask_add_pd(pairEnergy, use, pairEnergy, phi);
+                const __mmask8 push = use & _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
+                const __m512d scale = _mm512_maskz_mov_pd(push, _mm512_mul_pd(_mm512_sub_pd(zero, dEdr), rinv));
+                const __m512d gx = _mm512_mul_pd(scale, _mm512_load_pd(sx + k)), gy = _mm512_mul_pd(scale, _mm512_load_pd(sy + k)),
+                              gz = _mm512_mul_pd(scale, _mm512_load_pd(sz + k));
+                fx = _mm512_add_pd(fx, gx);
+                fy = _mm512_add_pd(fy, gy);
+                fz = _mm512_add_pd(fz, gz);
+                subtract3x8(force, offset + k, gx, gy, gz);
+            }
         }
         energy += _mm512_reduce_add_pd(pairEnergy);
         force[4 * i] += _mm512_reduce_add_pd(fx);
