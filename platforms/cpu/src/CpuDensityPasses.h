@@ -5,8 +5,15 @@
  * or Lepton types), so that they can be compiled once per instruction set.  Everything is in
  * double precision. */
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdlib>
+#include <memory>
+#include <new>
 #include <vector>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace DensityPlugin {
 namespace CpuDensity {
@@ -38,38 +45,63 @@ struct Particles {
     const double* xyzm;       // the same positions and weights as (x, y, z, m) per particle, 32-byte aligned
 };
 
-/** A 64-byte aligned array of doubles (for whole-vector loads of table rows and particles). */
+/**
+ * A 64-byte aligned array of doubles (for whole-vector loads of table rows and particles).
+ * Arrays of 4 MiB or more are aligned to 2 MiB and offered to the kernel as huge pages
+ * (madvise; Linux's default "madvise" policy): the pair loops read and write them at random
+ * (positions, forces of the neighbours), and with 4 KiB pages a large system's accesses miss
+ * the TLB.  resize() keeps the common prefix and zeroes what is new, like std::vector.
+ */
 class AlignedDoubles {
 public:
     void resize(size_t size) {
-        storage.resize(size + 8);
-        start = storage.data();
-        while (reinterpret_cast<size_t>(start) % 64 != 0)
-            start++;
+        if (size == count)
+            return;
+        const size_t bytes = std::max<size_t>(size, 1) * sizeof(double);
+        const size_t alignment = (bytes >= HugeFrom ? HugePage : 64);
+        const size_t rounded = (bytes + alignment - 1) / alignment * alignment;
+        void* memory = nullptr;
+        if (posix_memalign(&memory, alignment, rounded) != 0)
+            throw std::bad_alloc();
+        double* fresh = static_cast<double*>(memory);
+#ifdef MADV_HUGEPAGE
+        if (alignment == HugePage)
+            madvise(fresh, rounded, MADV_HUGEPAGE);
+#endif
+        const size_t kept = std::min(size, count);
+        std::copy(start.get(), start.get() + kept, fresh);
+        std::fill(fresh + kept, fresh + size, 0.0);
+        start.reset(fresh);
         count = size;
+        allocated = rounded;
     }
     double* data() {
-        return start;
+        return start.get();
     }
     const double* data() const {
-        return start;
+        return start.get();
     }
     double& operator[](size_t i) {
-        return start[i];
+        return start.get()[i];
     }
     const double& operator[](size_t i) const {
-        return start[i];
+        return start.get()[i];
     }
     size_t size() const {
         return count;
     }
     size_t capacityBytes() const {
-        return storage.capacity() * sizeof(double);
+        return allocated;
     }
 private:
-    std::vector<double> storage;
-    double* start = nullptr;
-    size_t count = 0;
+    struct Free {
+        void operator()(double* p) const {
+            std::free(p);
+        }
+    };
+    static constexpr size_t HugePage = 2 << 20, HugeFrom = 4 << 20;
+    std::unique_ptr<double, Free> start;
+    size_t count = 0, allocated = 0;
 };
 
 /**
