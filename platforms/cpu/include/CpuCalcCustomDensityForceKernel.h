@@ -38,9 +38,10 @@ namespace DensityPlugin {
  *    share one weight (CpuEmbeddingTables: same error bound), rebuilt when a density leaves
  *    their range; otherwise (and in flagged intervals) they are evaluated exactly with Lepton;
  *  - the pair loops are vectorised by the compiler (AVX-512, AVX2 or SSE2, chosen at run
- *    time; with AVX-512 and one particle type, loops written with intrinsics that load whole
- *    table rows and particle records instead of gathering, CpuDensityPassesAvx512.cpp) and
- *    spread over the CPU platform's thread pool (its Threads property).
+ *    time; with AVX-512 and no virials, loops written with intrinsics that load whole table
+ *    rows and particle records instead of gathering, CpuDensityPassesAvx512.cpp) and spread
+ *    over the CPU platform's thread pool (its Threads property), which each evaluation visits
+ *    twice: once to copy the positions, once for both passes (CpuDensityThreads.h).
  *
  * Environment variables (for tests and comparisons): OPENMM_DENSITY_CPU_ISA (generic, avx2,
  * avx512, avx512-auto), OPENMM_DENSITY_CPU_TABLES=0 (every pair exactly),

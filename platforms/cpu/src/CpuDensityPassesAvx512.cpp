@@ -1,14 +1,16 @@
 /* The CPU kernel's pair loops for AVX-512.
  *
- * Two versions: the compiler-vectorised loops of CpuDensityPassesImpl.h (every case), and, for
- * a single particle type without virials, loops written with AVX-512 intrinsics.  The
+ * Two versions: the compiler-vectorised loops of CpuDensityPassesImpl.h (every case), and,
+ * without virials (pass 1 always), loops written with AVX-512 intrinsics, for one or several
+ * particle types.  The
  * compiler's loops fetch every per-pair quantity with a gather instruction: three for the
  * position, one for the weight, four (pass 1) or seven (pass 2) for the table coefficients.
  * Here a lane's position and weight (x, y, z, m) are one 32-byte load, its table row (the
  * coefficients of f and phi of its interval) one or two, and eight lanes are transposed with
  * shuffles; the forces on the neighbours go back the same way, one 32-byte read-modify-write
- * per pair.  Same arithmetic, same masks, same double precision: the two versions agree to
- * rounding (TestCpuTables compares each with the Reference kernel).
+ * per pair.  Both passes run in two stages per block of pairs (see densityPassExplicit).
+ * Same arithmetic, same masks, same double precision: the two versions agree to rounding
+ * (TestCpuTables compares each with the Reference kernel, for one type and for two).
  * OPENMM_DENSITY_CPU_ISA=avx512-auto selects the compiler's loops only. */
 
 #define CPU_DENSITY_VARIANT passFunctionsAvx512Auto
@@ -56,13 +58,25 @@ inline void subtract3x8(double* base, const int* offset, __m512d x, __m512d y, _
     }
 }
 
-// Interval index (stored to interval[], times 8: the row offset) and fraction t of distances r.
-inline __m512d locate8(__m512d r, const Tables& tables, int* rowOffset) {
+// Fraction t of distances r in their table intervals, and the offsets of their rows: 8 k for
+// one type (rows of 8 doubles from the table of the one type pair), base + 12 k for several
+// (rows of 12 doubles; base: the lane's type-pair table).
+template <bool MULTI>
+inline __m512d locate8(__m512d r, const Tables& tables, const int* base, int* rowOffset) {
     __m512d u = _mm512_mul_pd(_mm512_sub_pd(r, _mm512_set1_pd(tables.rlo)), _mm512_set1_pd(tables.invdr));
     u = _mm512_min_pd(_mm512_max_pd(u, _mm512_setzero_pd()), _mm512_set1_pd((double) tables.n));
     __m256i k = _mm256_min_epi32(_mm512_cvttpd_epi32(u), _mm256_set1_epi32(tables.n - 1));
-    _mm256_store_si256((__m256i*) rowOffset, _mm256_slli_epi32(k, 3));
+    __m256i row = _mm256_slli_epi32(k, 3);
+    if (MULTI)
+        row = _mm256_add_epi32(_mm256_add_epi32(row, _mm256_slli_epi32(k, 2)), _mm256_load_si256((const __m256i*) base));
+    _mm256_store_si256((__m256i*) rowOffset, row);
     return _mm512_sub_pd(u, _mm512_cvtepi32_pd(k));
+}
+
+// The offsets of the type-pair tables (t_i, t_j) of eight neighbours: rowsOfI[type[j]].
+inline void pairTables8(const int* type, const int* rowsOfI, const int* js, int* base) {
+    for (int l = 0; l < 8; l++)
+        base[l] = rowsOfI[type[js[l]]];
 }
 
 inline __m512d cubic8(__m512d c0, __m512d c1, __m512d c2, __m512d c3, __m512d t) {
@@ -107,14 +121,17 @@ inline __m512d inverseRoot8(__m512d r2) {
 // Pairs per block of the two-stage loops below (a multiple of 8).
 const int Block = 64;
 
-// Pass 1, one type, in two stages per block of a segment's pairs (as pass 2 below: the table
-// rows are found for the whole block before any is loaded).
+// Pass 1 in two stages per block of a segment's pairs (as pass 2 below: the table rows are
+// found for the whole block before any is loaded).  MULTI: several types, rows of 12 doubles
+// (f_ab, f_ba, phi_ab) from the tables of each lane's type pair.
+template <bool MULTI>
 void densityPassExplicit(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                          const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
     const double* xyzm = p.xyzm;
-    const double* table = tables.coefficients + tables.pairOffset[0];
+    const double* table = tables.coefficients + (MULTI ? 0 : tables.pairOffset[0]);
+    const int stride = (MULTI ? 12 : 8);
     const __m512d cutoff2 = _mm512_set1_pd(tables.cutoff2), rlo2 = _mm512_set1_pd(tables.rlo2);
-    alignas(64) int offset[8], rowOffset[Block];
+    alignas(64) int offset[8], rowOffset[Block], base[8];
     alignas(64) double st[Block], sr2[Block], sm[Block];
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
@@ -122,6 +139,7 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
         const double* shift = p.shifts + 3 * segment.shift;
         const __m512d xi = _mm512_set1_pd(xyzm[4 * i] + shift[0]), yi = _mm512_set1_pd(xyzm[4 * i + 1] + shift[1]),
                       zi = _mm512_set1_pd(xyzm[4 * i + 2] + shift[2]), mi = _mm512_set1_pd(xyzm[4 * i + 3]);
+        const int* rowsOfI = tables.pairOffset + (MULTI ? p.type[i] * tables.numTypes : 0);
         const int* js = neighbors + segment.start;
         const int count = segment.end - segment.start;
         __m512d sum = _mm512_setzero_pd();
@@ -133,24 +151,34 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
                 __m512d dx, dy, dz, mj;
                 separations8(xyzm, js + from + k, xi, yi, zi, dx, dy, dz, mj, offset);
                 const __m512d r2 = squared8(dx, dy, dz);
-                _mm512_store_pd(st + k, locate8(_mm512_mul_pd(r2, inverseRoot8(r2)), tables, rowOffset + k));
+                if (MULTI)
+                    pairTables8(p.type, rowsOfI, js + from + k, base);
+                _mm512_store_pd(st + k, locate8<MULTI>(_mm512_mul_pd(r2, inverseRoot8(r2)), tables, base, rowOffset + k));
                 _mm512_store_pd(sr2 + k, r2);
                 _mm512_store_pd(sm + k, mj);
             }
             // Stage 2: f from the tables, into rho_i and (gathered and scattered) rho_j.
             for (int k = 0; k < size; k += 8) {
+                const __m512d t = _mm512_load_pd(st + k);
                 __m512d c0, c1, c2, c3;
                 load4x8(table, rowOffset + k, c0, c1, c2, c3);
-                const __m512d f = cubic8(c0, c1, c2, c3, _mm512_load_pd(st + k));
+                const __m512d f = cubic8(c0, c1, c2, c3, t);  // f_ij (into rho_i)
+                __m512d fji = f;                               // f_ji (into rho_j)
+                if (MULTI) {
+                    load4x8(table + 4, rowOffset + k, c0, c1, c2, c3);
+                    fji = cubic8(c0, c1, c2, c3, t);
+                }
                 const __m512d r2 = _mm512_load_pd(sr2 + k);
                 const __mmask8 within = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ);
-                const __mmask8 exact = within & (_mm512_cmp_pd_mask(r2, rlo2, _CMP_LT_OQ) | _mm512_cmp_pd_mask(f, f, _CMP_UNORD_Q));
+                const __mmask8 exact = within & (_mm512_cmp_pd_mask(r2, rlo2, _CMP_LT_OQ) | _mm512_cmp_pd_mask(f, f, _CMP_UNORD_Q) |
+                                                 _mm512_cmp_pd_mask(fji, fji, _CMP_UNORD_Q));
                 const __m512d used = _mm512_maskz_mov_pd(within & ~exact, f);
+                const __m512d usedji = (MULTI ? _mm512_maskz_mov_pd(within & ~exact, fji) : used);
                 sum = _mm512_fmadd_pd(_mm512_load_pd(sm + k), used, sum);
                 // The neighbours of one segment are distinct (the padding repeats the dummy, but
                 // adds 0 to it), so a gather and a scatter do the eight updates at once.
                 const __m256i jv = _mm256_loadu_si256((const __m256i*) (js + from + k));
-                _mm512_i32scatter_pd(rho, jv, _mm512_fmadd_pd(mi, used, _mm512_i32gather_pd(jv, rho, 8)), 8);
+                _mm512_i32scatter_pd(rho, jv, _mm512_fmadd_pd(mi, usedji, _mm512_i32gather_pd(jv, rho, 8)), 8);
                 nearCount += __builtin_popcount(exact);
             }
         }
@@ -163,27 +191,30 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
                 const double r2 = dx * dx + dy * dy + dz * dz;
                 double t;
                 const int interval = locate(std::sqrt(r2), tables.rlo, tables.invdr, tables.n, tables.n - 1, t);
-                if (r2 < tables.cutoff2 && (r2 < tables.rlo2 || std::isnan(table[8 * interval + 1])))
+                const int at = (MULTI ? rowsOfI[p.type[j]] : 0) + stride * interval;
+                const bool flagged = std::isnan(table[at + 1]) || (MULTI && std::isnan(table[at + 5]));
+                if (r2 < tables.cutoff2 && (r2 < tables.rlo2 || flagged))
                     near.push_back(NearPair{i, j, segment.shift});
             }
     }
 }
 
-// Pass 2, one type, no virials, in two stages per block of a segment's pairs: first the
+// Pass 2 without virials (MULTI: several types, as pass 1), in two stages per block of a segment's pairs: first the
 // separations, distances and table rows of the whole block, then the tables and forces.  In a
 // single loop each lane's table load waits on its distance (gather, 1/sqrt, locate, through
 // memory), a chain longer than the out-of-order window can hide; staged, the rows are known
 // well before they are loaded.
-template <bool RPHI>
+template <bool MULTI, bool RPHI>
 double forcePassExplicit(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                          const int* neighbors, const double* dFdrho, double* force) {
     const double* xyzm = p.xyzm;
-    const double* table = tables.coefficients + tables.pairOffset[0];
+    const double* table = tables.coefficients + (MULTI ? 0 : tables.pairOffset[0]);
+    const int phiSlot = (MULTI ? 8 : 4);
     const __m512d cutoff2 = _mm512_set1_pd(tables.cutoff2), rlo2 = _mm512_set1_pd(tables.rlo2);
     const __m512d invdr = _mm512_set1_pd(tables.invdr), zero = _mm512_setzero_pd();
     const __m512d pairEnd = _mm512_set1_pd(tables.pairEnd);
-    alignas(64) int offset[Block], rowOffset[Block];
-    alignas(64) double sx[Block], sy[Block], sz[Block], sr[Block], srinv[Block], st[Block], sw[Block];
+    alignas(64) int offset[Block], rowOffset[Block], base[8];
+    alignas(64) double sx[Block], sy[Block], sz[Block], sr[Block], srinv[Block], st[Block], sw[Block], swji[Block];
     double energy = 0.0;
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
@@ -192,6 +223,7 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
         const __m512d xi = _mm512_set1_pd(xyzm[4 * i] + shift[0]), yi = _mm512_set1_pd(xyzm[4 * i + 1] + shift[1]),
                       zi = _mm512_set1_pd(xyzm[4 * i + 2] + shift[2]), mi = _mm512_set1_pd(xyzm[4 * i + 3]);
         const __m512d fpi = _mm512_set1_pd(dFdrho[i]);
+        const int* rowsOfI = tables.pairOffset + (MULTI ? p.type[i] * tables.numTypes : 0);
         __m512d fx = zero, fy = zero, fz = zero, pairEnergy = zero;
         for (int from = segment.start; from < segment.end; from += Block) {
             const int* js = neighbors + from;
@@ -203,7 +235,9 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
                 const __m512d fpj = _mm512_i32gather_pd(_mm256_loadu_si256((const __m256i*) (js + k)), dFdrho, 8);
                 const __m512d r2 = squared8(dx, dy, dz);
                 const __m512d rinv = inverseRoot8(r2), r = _mm512_mul_pd(r2, rinv);
-                _mm512_store_pd(st + k, locate8(r, tables, rowOffset + k));
+                if (MULTI)
+                    pairTables8(p.type, rowsOfI, js + k, base);
+                _mm512_store_pd(st + k, locate8<MULTI>(r, tables, base, rowOffset + k));
                 _mm512_store_pd(sx + k, dx);
                 _mm512_store_pd(sy + k, dy);
                 _mm512_store_pd(sz + k, dz);
@@ -212,26 +246,36 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
                 const __mmask8 use = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(r2, rlo2, _CMP_NLT_UQ);
                 _mm512_store_pd(sr + k, _mm512_mask_mov_pd(_mm512_set1_pd(INFINITY), use, r));
                 _mm512_store_pd(srinv + k, rinv);
-                _mm512_store_pd(sw + k, _mm512_fmadd_pd(fpj, mi, _mm512_mul_pd(fpi, mj)));  // F'_i m_j + F'_j m_i
+                if (MULTI) {
+                    _mm512_store_pd(sw + k, _mm512_mul_pd(fpi, mj));    // F'_i m_j, times f'_ij
+                    _mm512_store_pd(swji + k, _mm512_mul_pd(fpj, mi));  // F'_j m_i, times f'_ji
+                }
+                else
+                    _mm512_store_pd(sw + k, _mm512_fmadd_pd(fpj, mi, _mm512_mul_pd(fpi, mj)));  // F'_i m_j + F'_j m_i
             }
             // Stage 2: tables, forces.
             for (int k = 0; k < count; k += 8) {
                 const __m512d t = _mm512_load_pd(st + k), r = _mm512_load_pd(sr + k), rinv = _mm512_load_pd(srinv + k);
                 __m512d f0, f1, f2, f3;
                 load4x8(table, rowOffset + k, f0, f1, f2, f3);
-                const __m512d densitySlope = cubicSlope8(f1, f2, f3, t);
+                // sum over the two directions of F' m f' (times dr: the slopes are per unit t)
+                __m512d densityTerm = _mm512_mul_pd(_mm512_load_pd(sw + k), cubicSlope8(f1, f2, f3, t));
+                if (MULTI) {
+                    load4x8(table + 4, rowOffset + k, f0, f1, f2, f3);
+                    densityTerm = _mm512_fmadd_pd(_mm512_load_pd(swji + k), cubicSlope8(f1, f2, f3, t), densityTerm);
+                }
                 __m512d phi = zero, dphidr = zero;
                 if (_mm512_cmp_pd_mask(r, pairEnd, _CMP_LT_OQ) != 0) {
                     // (Skipped where phi's table is zero for all eight: short-ranged pair functions.)
                     __m512d q0, q1, q2, q3;
-                    load4x8(table + 4, rowOffset + k, q0, q1, q2, q3);
+                    load4x8(table + phiSlot, rowOffset + k, q0, q1, q2, q3);
                     const __m512d tabulated = cubic8(q0, q1, q2, q3, t);
                     const __m512d tabulatedSlope = _mm512_mul_pd(cubicSlope8(q1, q2, q3, t), invdr);
                     // With RPHI the table holds r phi: phi = (r phi) / r, phi' = ((r phi)' - phi) / r.
                     phi = (RPHI ? _mm512_mul_pd(tabulated, rinv) : tabulated);
                     dphidr = (RPHI ? _mm512_mul_pd(_mm512_sub_pd(tabulatedSlope, phi), rinv) : tabulatedSlope);
                 }
-                const __m512d dEdr = _mm512_fmadd_pd(_mm512_mul_pd(_mm512_load_pd(sw + k), densitySlope), invdr, dphidr);
+                const __m512d dEdr = _mm512_fmadd_pd(densityTerm, invdr, dphidr);
                 const __mmask8 use = _mm512_cmp_pd_mask(r, _mm512_set1_pd(INFINITY), _CMP_LT_OQ) &
                                      _mm512_cmp_pd_mask(dEdr, dEdr, _CMP_ORD_Q);
                 pairEnergy = _mm512_mask_add_pd(pairEnergy, use, pairEnergy, phi);
@@ -256,18 +300,21 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
 void densityPassAvx512(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                        const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
     if (tables.numTypes == 1)
-        densityPassExplicit(p, tables, segments, numSegments, neighbors, rho, scratch, near);
+        densityPassExplicit<false>(p, tables, segments, numSegments, neighbors, rho, scratch, near);
     else
-        densityPassDispatch(p, tables, segments, numSegments, neighbors, rho, scratch, near);
+        densityPassExplicit<true>(p, tables, segments, numSegments, neighbors, rho, scratch, near);
 }
 
 double forcePassAvx512(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                        const int* neighbors, const double* dFdrho, double* force, double* virial, double* scratch) {
-    if (tables.numTypes > 1 || virial != NULL)
+    if (virial != NULL)
         return forcePassDispatch(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch);
+    const bool multi = (tables.numTypes > 1);
     if (tables.pairTimesR)
-        return forcePassExplicit<true>(p, tables, segments, numSegments, neighbors, dFdrho, force);
-    return forcePassExplicit<false>(p, tables, segments, numSegments, neighbors, dFdrho, force);
+        return (multi ? forcePassExplicit<true, true> : forcePassExplicit<false, true>)(p, tables, segments, numSegments,
+                                                                                          neighbors, dFdrho, force);
+    return (multi ? forcePassExplicit<true, false> : forcePassExplicit<false, false>)(p, tables, segments, numSegments,
+                                                                                        neighbors, dFdrho, force);
 }
 
 // selectWithin with 8 candidates at a time (compress-store of the indices that pass).
