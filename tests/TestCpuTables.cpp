@@ -8,6 +8,7 @@
  *  - a global parameter used by f: changing it rebuilds the tables; one used only by F does not;
  *  - EAM tables (Cu_u3, LAMMPS' splines and OpenMM's) on grids through their knots, with no
  *    out-of-range table evaluation;
+ *  - dense systems whose neighbour lists are longer than one block of the AVX-512 loops;
  *  - energies within 1e-8 (relative) of the Reference kernel for the 2D Lucy drop (h = 5) and
  *    FCC copper; the drop's short-ranged pair function tabulated to the end of its range. */
 
@@ -209,6 +210,25 @@ void testCopper() {
     }
 }
 
+void testLongSegments() {
+    // A dense system: each particle lists ~100 neighbours, more than one block (64 pairs) of the
+    // AVX-512 loops' two stages, so that blocks after the first are checked too.
+    Random random(17);
+    Vec3 box[3] = {Vec3(4.2, 0, 0), Vec3(0, 4.2, 0), Vec3(0, 0, 4.2)};
+    vector<Vec3> positions = randomPoints(random, 1200, box, 0, 0.2);
+    vector<int> type;
+    vector<double> m;
+    randomTypesAndWeights(random, positions.size(), type, m);
+    for (const string& isa : supportedInstructionSets()) {
+        ScopedEnvironment setIsa("OPENMM_DENSITY_CPU_ISA", isa);
+        map<string, string> info = compareWithReference([&]() { return oneTypeForce(positions.size(), "0.3*wendland3d(r,1.2)"); },
+                                                        positions, box, "long segments, one type, " + isa);
+        if (stoi(info["longestSegment"]) <= 2 * 64)
+            fail("long segments: the longest segment has only " + info["longestSegment"] + " entries");
+        compareWithReference([&]() { return twoTypeForce(type, m); }, positions, box, "long segments, two types, " + isa);
+    }
+}
+
 void testModelEnergies() {
     // The benchmark models: energies within 1e-8 of the Reference kernel (the contract).
     Random random(11);
@@ -255,6 +275,7 @@ void runTests() {
     testKink();
     testParameterChanges();
     testCopper();
+    testLongSegments();
     testModelEnergies();
 }
 

@@ -89,11 +89,12 @@ string CpuCalcCustomDensityForceKernel::describeLastKernel() {
     s << "isa=" << k.passes.name << "\nthreads=" << k.threadData.size() << "\nparticles=" << k.rho.size()
       << "\ntabulated=" << (k.useTables ? 1 : 0) << "\nlistBuilds=" << k.numListBuilds << "\ntableBuilds=" << k.numTableBuilds
       << "\nmemoryBytes=" << k.getMemoryBytes() << "\ntables=" << k.tableDescription << "\n";
-    long entries = 0, dummies = 0, segments = 0;
+    long entries = 0, dummies = 0, segments = 0, longest = 0;
     int dummy = k.list.getNumParticles();
     for (const auto& threadList : k.list.getThreadLists()) {
         entries += threadList.neighbors.size();
         segments += threadList.segments.size();
+        longest = std::max(longest, (long) threadList.longestSegment);
         for (int j : threadList.neighbors)
             dummies += (j == dummy);
     }
@@ -102,7 +103,8 @@ string CpuCalcCustomDensityForceKernel::describeLastKernel() {
     size_t near = 0;
     for (const ThreadData& data : k.threadData)
         near += data.near.size();
-    s << "listEntries=" << entries << "\nlistPadding=" << dummies << "\nlistSegments=" << segments << "\nexactPairs=" << near << "\n";
+    s << "listEntries=" << entries << "\nlistPadding=" << dummies << "\nlistSegments=" << segments
+      << "\nlongestSegment=" << longest << "\nexactPairs=" << near << "\n";
     if (k.useTables) {
         Tables t = k.tables.getTables();
         s << "intervals=" << t.n << "\nrlo=" << t.rlo << "\nerrorRatio=" << k.tables.getErrorRatio()
