@@ -3,7 +3,10 @@
  * derivatives with respect to global parameters (in F, f and phi), for a two-type model with
  * weights in a triclinic box and a one-type model with parameters in a non-periodic cluster.
  * Also: results do not depend on the thread count beyond rounding, and the thread pool really
- * has the requested size. */
+ * has the requested size.  These run with OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD=0 (every
+ * thread of the pool, however small the system); a last test checks that by default a small
+ * system runs on one thread and a larger one on the pool, with the same results, and that the
+ * kernel switches when the list grows. */
 
 #include "TestCpuUtilities.h"
 #include <iostream>
@@ -75,7 +78,61 @@ void compareThreads(const string& name, function<CustomDensityForce*()> make, co
 
 } // namespace
 
+// By default: a small system on the calling thread alone, a larger one on the whole pool;
+// a system that grows (compressed: more pairs) moves to the pool at its next list build.
+void testAutomaticTeam() {
+    Random random(23);
+    auto make = [](int n) {
+        return [n]() {
+            CustomDensityForce* force = new CustomDensityForce();
+            force->setEmbeddingFunction("(rho-1)^2/2");
+            force->setDensityFunction("lucy3d(r,1.2)");
+            force->setPairFunction("0.2*wendland3d(r,0.6)");
+            force->setNonbondedMethod(CustomDensityForce::CutoffNonPeriodic);
+            force->setCutoffDistance(1.2);
+            for (int i = 0; i < n; i++)
+                force->addParticle(0, 1.0);
+            return force;
+        };
+    };
+    ScopedEnvironment threshold("OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD", "300");
+    for (int n : {40, 1500}) {
+        vector<Vec3> positions = randomPoints(random, n, NULL, n == 40 ? 2.0 : 3.5, 0.2);
+        unique_ptr<Run> reference = makeRun(make(n), positions, NULL, "Reference");
+        unique_ptr<Run> cpu = makeRun(make(n), positions, NULL, "CPU", {{"Threads", "2"}});
+        Results got = results(*cpu);
+        map<string, string> info = lastKernelInfo();
+        double pairs = infoNumber(info, "listEntries");
+        int expected = (pairs < 2 * 300 ? 1 : 2);
+        if ((int) infoNumber(info, "threads") != expected)
+            fail("N = " + to_string(n) + ", " + to_string((long) pairs) + " listed pairs, Threads = 2: the kernel uses " +
+                 info["threads"] + " threads, expected " + to_string(expected));
+        Tolerances tol = tolerances("CPU");
+        compareResults(got, results(*reference), tol.energy, tol.force, "N = " + to_string(n) + ", automatic threads");
+        cout << "N = " << n << ": " << pairs << " listed pairs, " << info["threads"] << " thread(s)" << endl;
+        if (n == 40) {
+            if (expected != 1)
+                fail("the small system was expected below the threshold");
+            // Compress it: more pairs, so the next list build moves it to the pool.
+            vector<Vec3> squeezed(positions);
+            for (Vec3& p : squeezed)
+                p *= 0.2;
+            cpu->context->setPositions(squeezed);
+            unique_ptr<Run> reference2 = makeRun(make(n), squeezed, NULL, "Reference");
+            Results after = results(*cpu);
+            info = lastKernelInfo();
+            if ((int) infoNumber(info, "threads") != 2)
+                fail("compressed to " + info["listEntries"] + " listed pairs, the kernel still uses " + info["threads"] + " thread(s)");
+            if (infoNumber(info, "listEntries") <= 1.25 * 2 * 300)
+                fail("the compressed system has only " + info["listEntries"] + " listed pairs (test set-up)");
+            compareResults(after, results(*reference2), tol.energy, tol.force, "N = 40 compressed, automatic threads");
+        }
+    }
+}
+
 void runTests() {
+    testAutomaticTeam();
+    ScopedEnvironment everyThread("OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD", "0");
     {
         Random random(21);
         Vec3 box[3] = {Vec3(4.6, 0, 0), Vec3(1.3, 4.4, 0), Vec3(-1.1, 1.6, 4.2)};

@@ -43,8 +43,12 @@ namespace DensityPlugin {
  *    over the CPU platform's thread pool (its Threads property), which each evaluation visits
  *    twice: once to copy the positions, once for both passes (CpuDensityThreads.h).
  *
+ * A system with fewer than 20000 listed pairs per thread of the pool runs on the calling thread
+ * alone (a visit of the pool costs more than such pair loops gain from it).
+ *
  * Environment variables (for tests and comparisons): OPENMM_DENSITY_CPU_ISA (generic, avx2,
  * avx512, avx512-auto), OPENMM_DENSITY_CPU_TABLES=0 (every pair exactly),
+ * OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD (that 20000; 0: always every thread),
  * OPENMM_DENSITY_CPU_SKIN (the skin as a fraction of the cutoff), OPENMM_DENSITY_CPU_VERBOSE=1
  * (the table search on stderr).
  *
@@ -112,10 +116,16 @@ private:
     /** Throw the error of the first thread that recorded one in phases fromPhase..toPhase. */
     void throwThreadError(int fromPhase, int toPhase);
     void refreshParticles();
+    /** Size threadData to the team. */
+    void setTeamData();
+    /** After a list build: the team for this many pairs; true if it changed (rebuild the list). */
+    bool chooseTeamSize();
     void setEmbeddingWeights();
     CpuDensity::Particles particleView() const;
 
     OpenMM::CpuPlatform::PlatformData& cpuData;
+    ThreadTeam team;             // the pool's threads, or the calling thread alone (small systems)
+    long minPairsPerThread = 0;  // below this many listed pairs per pool thread: the calling thread alone
     std::unique_ptr<DensityExpressions> expressions;
     std::vector<ThreadData> threadData;
     CpuDensityNeighborList list;

@@ -70,7 +70,8 @@ const CpuCalcCustomDensityForceKernel* lastKernel = NULL;
 } // namespace
 
 CpuCalcCustomDensityForceKernel::CpuCalcCustomDensityForceKernel(string name, const Platform& platform, ContextImpl& context)
-    : CalcCustomDensityForceKernel(name, platform), cpuData(CpuPlatform::getPlatformData(context)) {
+    : CalcCustomDensityForceKernel(name, platform), cpuData(CpuPlatform::getPlatformData(context)),
+      team(cpuData.threads) {
     passes = selectPassFunctions();
 }
 
@@ -126,10 +127,14 @@ void CpuCalcCustomDensityForceKernel::initialize(const System& system, const Cus
     // OPENMM_DENSITY_CPU_TABLES=0 evaluates every pair exactly (for testing and comparison).
     const char* tablesSetting = environment("OPENMM_DENSITY_CPU_TABLES");
     tablesAllowed = (method != CustomDensityForce::NoCutoff) && !(tablesSetting != NULL && string(tablesSetting) == "0");
-    int numThreads = cpuData.threads.getNumThreads();
-    threadData.resize(numThreads);
-    for (ThreadData& data : threadData)
-        data.expressions.reset(new DensityExpressions(*expressions));
+    // Systems with fewer listed pairs than this per pool thread run on the calling thread alone
+    // (OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD; 0: always the whole pool).
+    minPairsPerThread = 20000;
+    if (environment("OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD") != NULL)
+        minPairsPerThread = std::max(0L, std::atol(environment("OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD")));
+    team.setSingle(false);
+    threadData.clear();
+    setTeamData();
     const vector<string>& names = expressions->getParameterNames();
     parameterValues.assign(names.size(), std::nan(""));
     // Which global parameters the tabulated functions (f and phi of the types present) use.
@@ -200,7 +205,7 @@ int CpuCalcCustomDensityForceKernel::runPhases(const vector<std::function<void(i
     }
     SpinBarrier barrier(threadData.size());
     std::atomic<bool> failed(false);
-    runOnThreads(cpuData.threads, [&](int thread) {
+    team.run([&](int thread) {
         for (size_t phase = 0; phase < phases.size(); phase++) {
             if (phase > 0)
                 barrier.wait();
@@ -258,12 +263,46 @@ void CpuCalcCustomDensityForceKernel::refreshParticles() {
     particlesChanged = false;
 }
 
+void CpuCalcCustomDensityForceKernel::setTeamData() {
+    // One ThreadData (expressions, buffers) per thread of the team.
+    size_t size = team.getSize();
+    size_t before = threadData.size();
+    threadData.resize(size);
+    for (size_t t = before; t < size; t++)
+        threadData[t].expressions.reset(new DensityExpressions(*expressions));
+    particlesChanged = true;
+}
+
+bool CpuCalcCustomDensityForceKernel::chooseTeamSize() {
+    // A visit of the thread pool costs tens of microseconds (CpuDensityThreads.h): for a few
+    // hundred or thousand particles more than the pair loops themselves.  So a system with
+    // fewer listed pairs than minPairsPerThread per pool thread runs on the calling thread (and
+    // goes back to the pool only above 1.25 times that, so as not to switch back and forth).
+    const int pool = team.getPoolSize();
+    if (pool == 1)
+        return false;
+    double pairs = 0;
+    if (method == CustomDensityForce::NoCutoff)
+        pairs = 0.5 * list.getNumParticles() * (list.getNumParticles() - 1.0);
+    else
+        for (const auto& threadList : list.getThreadLists())
+            pairs += threadList.neighbors.size();
+    const double threshold = (double) minPairsPerThread * pool;
+    const bool single = (team.getSize() == 1);
+    const bool wantSingle = (single ? pairs <= 1.25 * threshold : pairs < threshold);
+    if (wantSingle == single)
+        return false;
+    team.setSingle(wantSingle);
+    setTeamData();
+    return true;
+}
+
 void CpuCalcCustomDensityForceKernel::prepare(ContextImpl& context) {
     ReferencePlatform::PlatformData& data = referenceData(context);
     const vector<Vec3>& positions = *data.positions;
     const Vec3* box = (method == CustomDensityForce::CutoffPeriodic ? data.periodicBoxVectors : NULL);
     bool allFinite;
-    bool valid = list.update(positions, box, skin, cpuData.threads, allFinite);
+    bool valid = list.update(positions, box, skin, team, allFinite);
     if (!allFinite)
         checkPositionsFinite(positions);  // throws, naming the first particle
     if (box != NULL)
@@ -287,8 +326,10 @@ void CpuCalcCustomDensityForceKernel::prepare(ContextImpl& context) {
 
     if (!valid) {
         bool allPairs = (method == CustomDensityForce::NoCutoff);
-        list.build(positions, box, cutoff + skin, allPairs, passes, cpuData.threads);
+        list.build(positions, box, cutoff + skin, allPairs, passes, team);
         numListBuilds++;
+        if (chooseTeamSize())
+            list.build(positions, box, cutoff + skin, allPairs, passes, team);  // for the new team
         particlesChanged = true;
     }
     if (particlesChanged)

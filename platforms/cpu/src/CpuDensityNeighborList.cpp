@@ -212,8 +212,8 @@ void CpuDensityNeighborList::buildThread(int thread, const Vec3* box, double rad
 }
 
 void CpuDensityNeighborList::build(const vector<Vec3>& positions, const Vec3* box, double radius, bool allPairs,
-                                   const PassFunctions& passes, ThreadPool& threads) {
-    numThreads = threads.getNumThreads();
+                                   const PassFunctions& passes, ThreadTeam& threads) {
+    numThreads = threads.getSize();
     sortIntoCells(positions, box, radius, allPairs);
     for (int m2 = -1; m2 <= 1; m2++)
         for (int m1 = -1; m1 <= 1; m1++)
@@ -241,7 +241,7 @@ void CpuDensityNeighborList::build(const vector<Vec3>& positions, const Vec3* bo
         xyzm[4 * n + k] = 1e30;
     copyPositions(positions, threads);
     lists.resize(numThreads);
-    runOnThreads(threads, [&](int thread) { buildThread(thread, box, radius, allPairs, passes); });
+    threads.run([&](int thread) { buildThread(thread, box, radius, allPairs, passes); });
     builtPositions = positions;
     builtPeriodic = (box != NULL);
     for (int k = 0; k < 3; k++)
@@ -249,14 +249,16 @@ void CpuDensityNeighborList::build(const vector<Vec3>& positions, const Vec3* bo
     built = true;
 }
 
-bool CpuDensityNeighborList::update(const vector<Vec3>& positions, const Vec3* box, double skin, ThreadPool& threads,
+bool CpuDensityNeighborList::update(const vector<Vec3>& positions, const Vec3* box, double skin, ThreadTeam& threads,
                                     bool& allFinite) {
     int n = positions.size();
-    int numThreads = threads.getNumThreads();
+    // (A team of another size than the list's makes the list invalid: built for other threads.)
+    bool sameTeam = (threads.getSize() == numThreads);
+    int numThreads = threads.getSize();
     vector<double> largest(numThreads, 0.0);
     vector<char> finite(numThreads, 1);
-    bool sameSize = built && n == (int) builtPositions.size();
-    runOnThreads(threads, [&](int thread) {
+    bool sameSize = built && sameTeam && n == (int) builtPositions.size();
+    threads.run([&](int thread) {
         int begin = (int) ((long long) n * thread / numThreads), end = (int) ((long long) n * (thread + 1) / numThreads);
         double most = 0.0;
         bool ok = true;
@@ -291,9 +293,9 @@ bool CpuDensityNeighborList::update(const vector<Vec3>& positions, const Vec3* b
     return true;
 }
 
-void CpuDensityNeighborList::copyPositions(const vector<Vec3>& positions, ThreadPool& threads) {
-    int n = order.size(), numThreads = threads.getNumThreads();
-    runOnThreads(threads, [&](int thread) {
+void CpuDensityNeighborList::copyPositions(const vector<Vec3>& positions, ThreadTeam& threads) {
+    int n = order.size(), numThreads = threads.getSize();
+    threads.run([&](int thread) {
         int begin = (int) ((long long) n * thread / numThreads), end = (int) ((long long) n * (thread + 1) / numThreads);
         double* aos = xyzm.data();
         for (int k = begin; k < end; k++) {

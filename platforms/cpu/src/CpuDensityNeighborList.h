@@ -37,14 +37,14 @@ public:
      * with the dummy particle N, which sits far from everything (x, y, z have N + 1 entries).
      */
     void build(const std::vector<OpenMM::Vec3>& positions, const OpenMM::Vec3* box, double radius, bool allPairs,
-               const CpuDensity::PassFunctions& passes, OpenMM::ThreadPool& threads);
+               const CpuDensity::PassFunctions& passes, ThreadTeam& threads);
     /** Whether the list is still valid for new positions (built, same box, nobody moved more
      * than skin / 2); if so, the positions are copied in (x, y, z, xyzm) on the way.  Also
      * reports whether every coordinate is finite. */
     bool update(const std::vector<OpenMM::Vec3>& positions, const OpenMM::Vec3* box, double skin,
-                OpenMM::ThreadPool& threads, bool& allFinite);
+                ThreadTeam& threads, bool& allFinite);
     /** Copy positions into the sorted, wrapped structure-of-arrays x, y, z (and xyzm). */
-    void copyPositions(const std::vector<OpenMM::Vec3>& positions, OpenMM::ThreadPool& threads);
+    void copyPositions(const std::vector<OpenMM::Vec3>& positions, ThreadTeam& threads);
     /** Set the weights (sorted order, N + 1 with the dummy's 0) in the fourth entries of xyzm. */
     void setWeights(const std::vector<double>& sortedWeights);
     int getNumParticles() const {

@@ -15,15 +15,37 @@
 
 namespace DensityPlugin {
 
-/** Run body(thread) on every thread of the pool (on the calling thread if there is just one). */
-inline void runOnThreads(OpenMM::ThreadPool& threads, const std::function<void(int)>& body) {
-    if (threads.getNumThreads() == 1) {
-        body(0);
-        return;
+/**
+ * The threads an evaluation runs on: all of the CPU platform's pool, or, for a system too
+ * small to repay the pool's wake-ups, only the calling thread.
+ */
+class ThreadTeam {
+public:
+    explicit ThreadTeam(OpenMM::ThreadPool& pool) : pool(pool), size(pool.getNumThreads()) {
     }
-    threads.execute([&](OpenMM::ThreadPool& pool, int thread) { body(thread); });
-    threads.waitForThreads();
-}
+    /** How many threads run(): 1 or the pool's. */
+    int getSize() const {
+        return size;
+    }
+    int getPoolSize() const {
+        return pool.getNumThreads();
+    }
+    void setSingle(bool single) {
+        size = (single ? 1 : pool.getNumThreads());
+    }
+    /** Run body(thread) for thread = 0 .. getSize() - 1 (on the calling thread if just one). */
+    void run(const std::function<void(int)>& body) {
+        if (size == 1) {
+            body(0);
+            return;
+        }
+        pool.execute([&](OpenMM::ThreadPool&, int thread) { body(thread); });
+        pool.waitForThreads();
+    }
+private:
+    OpenMM::ThreadPool& pool;
+    int size;
+};
 
 /**
  * A barrier for the threads of one pool visit: wait() returns when all count threads have
