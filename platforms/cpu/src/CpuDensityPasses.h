@@ -14,6 +14,9 @@
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
+#ifdef _WIN32
+#include <malloc.h>
+#endif
 
 namespace DensityPlugin {
 namespace CpuDensity {
@@ -60,10 +63,7 @@ public:
         const size_t bytes = std::max<size_t>(size, 1) * sizeof(double);
         const size_t alignment = (bytes >= HugeFrom ? HugePage : 64);
         const size_t rounded = (bytes + alignment - 1) / alignment * alignment;
-        void* memory = nullptr;
-        if (posix_memalign(&memory, alignment, rounded) != 0)
-            throw std::bad_alloc();
-        double* fresh = static_cast<double*>(memory);
+        double* fresh = static_cast<double*>(allocate(alignment, rounded));
 #ifdef MADV_HUGEPAGE
         if (alignment == HugePage)
             madvise(fresh, rounded, MADV_HUGEPAGE);
@@ -94,9 +94,25 @@ public:
         return allocated;
     }
 private:
+    static void* allocate(size_t alignment, size_t bytes) {
+        void* memory = nullptr;
+#ifdef _WIN32
+        memory = _aligned_malloc(bytes, alignment);
+#else
+        if (posix_memalign(&memory, alignment, bytes) != 0)
+            memory = nullptr;
+#endif
+        if (memory == nullptr)
+            throw std::bad_alloc();
+        return memory;
+    }
     struct Free {
         void operator()(double* p) const {
+#ifdef _WIN32
+            _aligned_free(p);
+#else
             std::free(p);
+#endif
         }
     };
     static constexpr size_t HugePage = 2 << 20, HugeFrom = 4 << 20;
