@@ -13,6 +13,7 @@ using std::vector;
 namespace {
 
 // Index of the image shift -(m0 a + m1 b + m2 c), m in {-1, 0, 1}^3; 13 is no shift.
+const int NoShiftIndex = 13;
 inline int shiftIndex(int m0, int m1, int m2) {
     return 13 + m0 + 3 * m1 + 9 * m2;
 }
@@ -151,62 +152,84 @@ void CpuDensityNeighborList::buildThread(int thread, const Vec3* box, double rad
     }
     bool periodic = (box != NULL);
     double radius2 = radius * radius;
-    vector<int> byShift[27];
-    int used[27], numUsed;
+    // Candidates of particle i: the later particles of its own cell, then the particles of the
+    // 13 forward cells, each seen through the image shift that brings it next to i's cell.
+    // The cells' ranges and shifts are found once per cell, not once per particle.
+    struct Range {
+        int from, to, shift;
+    };
+    Range ranges[14];
+    int numRanges = 0, currentCell = -1;
+    vector<int> byShift[27];  // the neighbours found for i, per shift (sized to never overflow)
+    int found[27], used[27], numUsed;
+    for (int k = 0; k < 27; k++)
+        found[k] = 0;
     for (int i = begin; i < end; i++) {
         int cell = cellOf[i];
-        int cx = cell % cells[0], cy = (cell / cells[0]) % cells[1], cz = cell / (cells[0] * cells[1]);
-        numUsed = 0;
-        // The other particles of the same cell (later in the sorted order), then the 13 forward cells.
-        for (int o = -1; o < 13; o++) {
-            int c[3] = {cx, cy, cz}, m[3] = {0, 0, 0};
-            int from;
-            if (o >= 0) {
-                c[0] += forwardOffsets[o].x;
-                c[1] += forwardOffsets[o].y;
-                c[2] += forwardOffsets[o].z;
-                bool inside = true;
-                for (int k = 0; k < 3; k++) {
-                    m[k] = (c[k] < 0 ? -1 : (c[k] >= cells[k] ? 1 : 0));
-                    c[k] -= m[k] * cells[k];
-                    inside &= (m[k] == 0);
+        if (cell != currentCell) {
+            currentCell = cell;
+            numRanges = 0;
+            int capacity[27] = {0};
+            int cx = cell % cells[0], cy = (cell / cells[0]) % cells[1], cz = cell / (cells[0] * cells[1]);
+            for (int o = -1; o < 13; o++) {
+                int c[3] = {cx, cy, cz}, m[3] = {0, 0, 0};
+                if (o >= 0) {
+                    c[0] += forwardOffsets[o].x;
+                    c[1] += forwardOffsets[o].y;
+                    c[2] += forwardOffsets[o].z;
+                    bool inside = true;
+                    for (int k = 0; k < 3; k++) {
+                        m[k] = (c[k] < 0 ? -1 : (c[k] >= cells[k] ? 1 : 0));
+                        c[k] -= m[k] * cells[k];
+                        inside &= (m[k] == 0);
+                    }
+                    if (!periodic && !inside)
+                        continue;
                 }
-                if (!periodic && !inside)
+                int other = cellRank[(c[2] * cells[1] + c[1]) * cells[0] + c[0]];
+                Range range{cellStart[other], cellStart[other + 1], shiftIndex(m[0], m[1], m[2])};
+                if (range.to <= range.from)
                     continue;
+                ranges[numRanges++] = range;
+                capacity[range.shift] += range.to - range.from;
             }
-            int other = cellRank[(c[2] * cells[1] + c[1]) * cells[0] + c[0]];
-            from = (o < 0 ? i + 1 : cellStart[other]);
-            int shift = shiftIndex(m[0], m[1], m[2]);
-            const double* s = shifts + 3 * shift;
-            double xi = x[i] + s[0], yi = y[i] + s[1], zi = z[i] + s[2];
-            vector<int>& bucket = byShift[shift];
-            size_t before = bucket.size();
-            int to = cellStart[other + 1];
-            if (to <= from)
+            for (int k = 0; k < 27; k++)
+                if ((int) byShift[k].size() < capacity[k])
+                    byShift[k].resize(capacity[k]);
+        }
+        numUsed = 0;
+        for (int q = 0; q < numRanges; q++) {
+            const Range& range = ranges[q];
+            const int from = (q == 0 && range.shift == NoShiftIndex && range.from <= i && i < range.to ? i + 1 : range.from);
+            if (range.to <= from)
                 continue;
-            bucket.resize(before + (to - from));
-            int found = passes.select(x.data(), y.data(), z.data(), from, to, xi, yi, zi, radius2, i, bucket.data() + before);
-            bucket.resize(before + found);
-            if (before == 0 && found > 0)
-                used[numUsed++] = shift;
+            const double* sh = shifts + 3 * range.shift;
+            int count = passes.select(x.data(), y.data(), z.data(), from, range.to, x[i] + sh[0], y[i] + sh[1], z[i] + sh[2],
+                                      radius2, i, byShift[range.shift].data() + found[range.shift]);
+            if (found[range.shift] == 0 && count > 0)
+                used[numUsed++] = range.shift;
+            found[range.shift] += count;
         }
         std::sort(used, used + numUsed);
+        const int dummy = order.size();
         for (int u = 0; u < numUsed; u++) {
-            vector<int>& bucket = byShift[used[u]];
-            for (int j : bucket) {
-                list.low = std::min(list.low, j);
-                list.high = std::max(list.high, j + 1);
+            const int shift = used[u];
+            const int* bucket = byShift[shift].data();
+            const int count = found[shift];
+            for (int k = 0; k < count; k++) {
+                list.low = std::min(list.low, bucket[k]);
+                list.high = std::max(list.high, bucket[k] + 1);
             }
-            int dummy = order.size();
-            while (bucket.size() % padding != 0) {
-                bucket.push_back(dummy);
+            const int start = list.neighbors.size();
+            list.neighbors.insert(list.neighbors.end(), bucket, bucket + count);
+            while ((list.neighbors.size() - start) % padding != 0) {
+                list.neighbors.push_back(dummy);
                 list.high = dummy + 1;
             }
-            Segment segment{i, used[u], (int) list.neighbors.size(), (int) (list.neighbors.size() + bucket.size())};
-            list.neighbors.insert(list.neighbors.end(), bucket.begin(), bucket.end());
-            list.segments.push_back(segment);
-            list.longestSegment = std::max(list.longestSegment, (int) bucket.size());
-            bucket.clear();
+            const int stop = list.neighbors.size();
+            list.segments.push_back(Segment{i, shift, start, stop});
+            list.longestSegment = std::max(list.longestSegment, stop - start);
+            found[shift] = 0;
         }
     }
 }

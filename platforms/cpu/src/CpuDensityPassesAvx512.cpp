@@ -324,15 +324,19 @@ int selectWithin8(const double* x, const double* y, const double* z, int from, i
     const __m256i step = _mm256_set1_epi32(8), skip = _mm256_set1_epi32(exclude);
     __m256i index = _mm256_add_epi32(_mm256_set1_epi32(from), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
     int count = 0, j = from;
-    for (; j + 8 <= to; j += 8) {
-        const __m512d dx = _mm512_sub_pd(vx, _mm512_loadu_pd(x + j)), dy = _mm512_sub_pd(vy, _mm512_loadu_pd(y + j)),
-                      dz = _mm512_sub_pd(vz, _mm512_loadu_pd(z + j));
-        __mmask8 pass = _mm512_cmp_pd_mask(squared8(dx, dy, dz), r2, _CMP_LT_OQ) & ~_mm256_cmpeq_epi32_mask(index, skip);
+    for (; j < to; j += 8) {
+        // The last, partial group by masked loads (cells hold a dozen particles or so: a scalar
+        // tail would be as long as the vector part).
+        const __mmask8 active = (to - j >= 8 ? 0xFF : (__mmask8) ((1u << (to - j)) - 1));
+        const __m512d dx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(active, x + j)),
+                      dy = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(active, y + j)),
+                      dz = _mm512_sub_pd(vz, _mm512_maskz_loadu_pd(active, z + j));
+        __mmask8 pass = active & _mm512_cmp_pd_mask(squared8(dx, dy, dz), r2, _CMP_LT_OQ) & ~_mm256_cmpeq_epi32_mask(index, skip);
         _mm256_mask_compressstoreu_epi32(out + count, pass, index);
         count += __builtin_popcount(pass);
         index = _mm256_add_epi32(index, step);
     }
-    return count + selectWithin(x, y, z, j, to, xi, yi, zi, radius2, exclude, out + count);
+    return count;
 }
 
 } // namespace
