@@ -29,7 +29,8 @@ vector<Vec3> latticePoints(int perSide, double spacing, int dims, Random& random
     return points;
 }
 
-void check(const string& what, function<CustomDensityForce*()> make, const vector<Vec3>& positions, const Vec3* box) {
+void check(const string& what, function<CustomDensityForce*()> make, const vector<Vec3>& positions, const Vec3* box,
+           bool expectRebuild) {
     auto start = chrono::steady_clock::now();
     unique_ptr<Run> cpu = makeRun(make, positions, box, "CPU", {{"Threads", "2"}}, 1.0, 0.002);
     Results got = results(*cpu);
@@ -54,7 +55,13 @@ void check(const string& what, function<CustomDensityForce*()> make, const vecto
     cpu->integrator->step(10);
     vector<Vec3> final = cpu->context->getState(State::Positions).getPositions();
     reference->context->setPositions(final);
-    compareResults(results(*cpu), results(*reference), tol.energy, tol.force, what + " after 10 steps");
+    Results moved = results(*cpu);
+    // On both threads; in the 3D case the steps move particles far enough to rebuild the list
+    // (the rebuild interrupts the single visit of the thread pool that a reusable list gets).
+    info = lastKernelInfo();
+    if ((expectRebuild && infoNumber(info, "listBuilds") < 2) || infoNumber(info, "threads") != 2)
+        fail(what + ": after 10 steps " + info["listBuilds"] + " list builds on " + info["threads"] + " threads (expected > 1 on 2)");
+    compareResults(moved, results(*reference), tol.energy, tol.force, what + " after 10 steps");
 }
 
 } // namespace
@@ -78,7 +85,7 @@ void runTests() {
                 force->addParticle(type[i], m[i]);
             return force;
         };
-        check("two-type model, periodic box", make, positions, box);
+        check("two-type model, periodic box", make, positions, box, true);
     }
     {
         int perSide = 141;  // 19881 particles
@@ -96,7 +103,7 @@ void runTests() {
                 force->addParticle(0, 1.0);
             return force;
         };
-        check("2D SPH layer (Lucy, h = 3), periodic", make, positions, box);
+        check("2D SPH layer (Lucy, h = 3), periodic", make, positions, box, false);
     }
 }
 

@@ -10,6 +10,7 @@
 #include "CustomDensityKernels.h"
 #include "CpuPlatform.h"
 #include "internal/DensityExpressions.h"
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -87,8 +88,12 @@ private:
     struct ThreadData;
     /** Positions, neighbour list, parameters and tables for the current state. */
     void prepare(OpenMM::ContextImpl& context);
-    /** Before pass 1: prepare(), the self densities, the views the passes read. */
+    /** Before pass 1: prepare(), then beginPasses(). */
     void beginEvaluation(OpenMM::ContextImpl& context);
+    /** The self densities and the views the passes read. */
+    void beginPasses();
+    /** The part of prepare() that does not depend on positions: parameters, tables. */
+    void prepareParameters(OpenMM::ContextImpl& context);
     /** Pass 1: rho, F and F' of every particle (sorted order); returns sum_i F. */
     double computeDensities(OpenMM::ContextImpl& context);
     /** Pass 2: pair forces, phi and (optionally) virials, added to the outputs (System order). */
@@ -113,6 +118,7 @@ private:
      * between them; after an error no further phase runs.  Returns the first phase that
      * recorded an error, or -1. */
     int runPhases(const std::vector<std::function<void(int)> >& phases);
+    std::atomic<bool> stopPhases{false};  // set by a phase: runPhases runs no further phase
     /** Throw the error of the first thread that recorded one in phases fromPhase..toPhase. */
     void throwThreadError(int fromPhase, int toPhase);
     void refreshParticles();

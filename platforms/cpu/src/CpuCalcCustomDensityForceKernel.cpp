@@ -205,12 +205,13 @@ int CpuCalcCustomDensityForceKernel::runPhases(const vector<std::function<void(i
     }
     SpinBarrier barrier(threadData.size());
     std::atomic<bool> failed(false);
+    stopPhases.store(false);
     team.run([&](int thread) {
         for (size_t phase = 0; phase < phases.size(); phase++) {
             if (phase > 0)
                 barrier.wait();
-            if (failed.load(std::memory_order_acquire))
-                continue;  // (every thread sees the flag after the barrier: all skip alike)
+            if (failed.load(std::memory_order_acquire) || stopPhases.load(std::memory_order_acquire))
+                continue;  // (every thread sees the flags after the barrier: all skip alike)
             try {
                 clearExpressionError();
                 phases[phase](thread);
@@ -307,7 +308,20 @@ void CpuCalcCustomDensityForceKernel::prepare(ContextImpl& context) {
         checkPositionsFinite(positions);  // throws, naming the first particle
     if (box != NULL)
         checkCutoffAgainstBox(cutoff, box);
+    if (!valid) {
+        bool allPairs = (method == CustomDensityForce::NoCutoff);
+        list.build(positions, box, cutoff + skin, allPairs, passes, team);
+        numListBuilds++;
+        if (chooseTeamSize())
+            list.build(positions, box, cutoff + skin, allPairs, passes, team);  // for the new team
+        particlesChanged = true;
+    }
+    if (particlesChanged)
+        refreshParticles();
+    prepareParameters(context);
+}
 
+void CpuCalcCustomDensityForceKernel::prepareParameters(ContextImpl& context) {
     // Global parameters: into every copy of the expressions; tables rebuilt if they use a changed one.
     const vector<string>& names = expressions->getParameterNames();
     for (int k = 0; k < (int) names.size(); k++) {
@@ -323,17 +337,6 @@ void CpuCalcCustomDensityForceKernel::prepare(ContextImpl& context) {
                 embeddingTables.invalidate();
         }
     }
-
-    if (!valid) {
-        bool allPairs = (method == CustomDensityForce::NoCutoff);
-        list.build(positions, box, cutoff + skin, allPairs, passes, team);
-        numListBuilds++;
-        if (chooseTeamSize())
-            list.build(positions, box, cutoff + skin, allPairs, passes, team);  // for the new team
-        particlesChanged = true;
-    }
-    if (particlesChanged)
-        refreshParticles();
     if (!tablesValid) {
         useTables = tablesAllowed && tables.build(*expressions, cutoff, knotSpacings, tableDescription);
         numTableBuilds += (tablesAllowed ? 1 : 0);
@@ -419,6 +422,10 @@ void CpuCalcCustomDensityForceKernel::exactPairForce(ThreadData& data, int i, in
 
 void CpuCalcCustomDensityForceKernel::beginEvaluation(ContextImpl& context) {
     prepare(context);
+    beginPasses();
+}
+
+void CpuCalcCustomDensityForceKernel::beginPasses() {
     int numTypes = expressions->getNumTypes();
     selfDensity.assign(numTypes, 0.0);
     if (includeSelf) {
@@ -598,16 +605,54 @@ double CpuCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* forces, v
 double CpuCalcCustomDensityForceKernel::computeEnergyAndForces(ContextImpl& context, vector<Vec3>* forces) {
     // Both passes in one visit of the thread pool (see CpuDensityThreads.h), the phases
     // separated by barriers; errors are reported in the order the separate passes would meet
-    // them: pass 1 and the embedding, then non-finite densities or F, then pass 2.
-    beginEvaluation(context);
-    int failed = runPhases({[&](int thread) { densityThread(thread); }, [&](int thread) { embeddingThread(thread); },
-                            [&](int thread) { forceThread(thread, false); },
-                            [&](int thread) { gatherThread(thread, forces, NULL); }});
-    if (failed >= 0 && failed <= 1)
-        throwThreadError(0, 1);
+    // them: pass 1 and the embedding, then non-finite densities or F, then pass 2.  When the
+    // list can be reused (the usual step), the copy of the positions and the check that the
+    // list still holds are the first phases of the same visit; if it does not hold, the visit
+    // stops there and the evaluation starts again on the slow path (prepare: rebuild).
+    ReferencePlatform::PlatformData& data = referenceData(context);
+    const vector<Vec3>& positions = *data.positions;
+    const Vec3* box = (method == CustomDensityForce::CutoffPeriodic ? data.periodicBoxVectors : NULL);
+    vector<std::function<void(int)> > phases = {[&](int thread) { densityThread(thread); },
+                                                [&](int thread) { embeddingThread(thread); },
+                                                [&](int thread) { forceThread(thread, false); },
+                                                [&](int thread) { gatherThread(thread, forces, NULL); }};
+    int first = 0;  // the index of the density phase
+    bool fused = (list.isCurrent(positions.size()) && list.getNumThreads() == team.getSize() && !particlesChanged);
+    vector<double> largest(team.getSize(), 0.0);
+    vector<char> finite(team.getSize(), 1);
+    if (fused) {
+        prepareParameters(context);
+        beginPasses();
+        std::vector<std::function<void(int)> > copy = {
+            [&](int thread) {
+                bool ok;
+                list.updateThread(positions, thread, largest[thread], ok);
+                finite[thread] = ok;
+            },
+            [&](int thread) {
+                // Every thread reaches the same verdict from the same data.
+                bool allFinite = std::find(finite.begin(), finite.end(), 0) == finite.end();
+                if (!allFinite || !list.stillValid(positions.size(), box, skin, largest))
+                    stopPhases.store(true, std::memory_order_release);
+            }};
+        phases.insert(phases.begin(), copy.begin(), copy.end());
+        first = 2;
+    }
+    else
+        beginEvaluation(context);
+    int failed = runPhases(phases);
+    if (fused && stopPhases.load()) {
+        // The list must be rebuilt (or a position is not finite: prepare reports it).
+        beginEvaluation(context);
+        phases.erase(phases.begin(), phases.begin() + 2);
+        first = 0;
+        failed = runPhases(phases);
+    }
+    if (failed >= first && failed <= first + 1)
+        throwThreadError(first, first + 1);
     double energy = finishDensities();
-    if (failed >= 2)
-        throwThreadError(2, 3);
+    if (failed >= first + 2)
+        throwThreadError(first + 2, first + 3);
     return energy + pairEnergy();
 }
 

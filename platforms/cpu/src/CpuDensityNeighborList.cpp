@@ -272,38 +272,32 @@ void CpuDensityNeighborList::build(const vector<Vec3>& positions, const Vec3* bo
     built = true;
 }
 
-bool CpuDensityNeighborList::update(const vector<Vec3>& positions, const Vec3* box, double skin, ThreadTeam& threads,
-                                    bool& allFinite) {
+void CpuDensityNeighborList::updateThread(const vector<Vec3>& positions, int thread, double& largest, bool& finite) {
     int n = positions.size();
-    // (A team of another size than the list's makes the list invalid: built for other threads.)
-    bool sameTeam = (threads.getSize() == numThreads);
-    int numThreads = threads.getSize();
-    vector<double> largest(numThreads, 0.0);
-    vector<char> finite(numThreads, 1);
-    bool sameSize = built && sameTeam && n == (int) builtPositions.size();
-    threads.run([&](int thread) {
-        int begin = (int) ((long long) n * thread / numThreads), end = (int) ((long long) n * (thread + 1) / numThreads);
-        double most = 0.0;
-        bool ok = true;
-        double* aos = xyzm.data();
-        for (int k = begin; k < end; k++) {
-            // In sorted order when the list exists (copying on the way), else in System order.
-            int i = (sameSize ? order[k] : k);
-            const Vec3& p = positions[i];
-            ok &= std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-            if (sameSize) {
-                Vec3 d = p - builtPositions[i];
-                most = std::max(most, d.dot(d));
-                x[k] = aos[4 * k] = p[0] + wrapX[k];
-                y[k] = aos[4 * k + 1] = p[1] + wrapY[k];
-                z[k] = aos[4 * k + 2] = p[2] + wrapZ[k];
-            }
+    bool sameSize = isCurrent(n);
+    int begin = (int) ((long long) n * thread / numThreads), end = (int) ((long long) n * (thread + 1) / numThreads);
+    double most = 0.0;
+    bool ok = true;
+    double* aos = xyzm.data();
+    for (int k = begin; k < end; k++) {
+        // In sorted order when the list exists (copying on the way), else in System order.
+        int i = (sameSize ? order[k] : k);
+        const Vec3& p = positions[i];
+        ok &= std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+        if (sameSize) {
+            Vec3 d = p - builtPositions[i];
+            most = std::max(most, d.dot(d));
+            x[k] = aos[4 * k] = p[0] + wrapX[k];
+            y[k] = aos[4 * k + 1] = p[1] + wrapY[k];
+            z[k] = aos[4 * k + 2] = p[2] + wrapZ[k];
         }
-        largest[thread] = most;
-        finite[thread] = ok;
-    });
-    allFinite = std::find(finite.begin(), finite.end(), 0) == finite.end();
-    if (!sameSize || builtPeriodic != (box != NULL))
+    }
+    largest = most;
+    finite = ok;
+}
+
+bool CpuDensityNeighborList::stillValid(int numParticles, const Vec3* box, double skin, const vector<double>& largest) const {
+    if (!isCurrent(numParticles) || builtPeriodic != (box != NULL))
         return false;
     if (box != NULL)
         for (int k = 0; k < 3; k++)
@@ -314,6 +308,24 @@ bool CpuDensityNeighborList::update(const vector<Vec3>& positions, const Vec3* b
         if (!(d <= limit))
             return false;
     return true;
+}
+
+bool CpuDensityNeighborList::update(const vector<Vec3>& positions, const Vec3* box, double skin, ThreadTeam& threads,
+                                    bool& allFinite) {
+    // (A team of another size than the list's makes the list invalid: built for other threads.)
+    if (threads.getSize() != numThreads) {
+        built = false;
+        numThreads = threads.getSize();
+    }
+    vector<double> largest(numThreads, 0.0);
+    vector<char> finite(numThreads, 1);
+    threads.run([&](int thread) {
+        bool ok;
+        updateThread(positions, thread, largest[thread], ok);
+        finite[thread] = ok;
+    });
+    allFinite = std::find(finite.begin(), finite.end(), 0) == finite.end();
+    return stillValid(positions.size(), box, skin, largest);
 }
 
 void CpuDensityNeighborList::copyPositions(const vector<Vec3>& positions, ThreadTeam& threads) {

@@ -43,6 +43,19 @@ public:
      * reports whether every coordinate is finite. */
     bool update(const std::vector<OpenMM::Vec3>& positions, const OpenMM::Vec3* box, double skin,
                 ThreadTeam& threads, bool& allFinite);
+    /** update() in parts, for a caller that runs them on its own threads: thread's share of
+     * the copy (of numThreads(), the list's), its largest squared displacement and whether its
+     * coordinates are finite; then the decision, from every thread's largest displacement. */
+    void updateThread(const std::vector<OpenMM::Vec3>& positions, int thread, double& largest, bool& finite);
+    bool stillValid(int numParticles, const OpenMM::Vec3* box, double skin, const std::vector<double>& largest) const;
+    /** Whether the list is built, for numParticles particles. */
+    bool isCurrent(int numParticles) const {
+        return built && numParticles == (int) builtPositions.size();
+    }
+    /** The number of threads the list was built for. */
+    int getNumThreads() const {
+        return numThreads;
+    }
     /** Copy positions into the sorted, wrapped structure-of-arrays x, y, z (and xyzm). */
     void copyPositions(const std::vector<OpenMM::Vec3>& positions, ThreadTeam& threads);
     /** Set the weights (sorted order, N + 1 with the dummy's 0) in the fourth entries of xyzm. */
