@@ -41,8 +41,9 @@ namespace DensityPlugin {
  *  - the pair loops are vectorised by the compiler (AVX-512, AVX2 or SSE2, chosen at run
  *    time; with AVX-512 and no virials, loops written with intrinsics that load whole table
  *    rows and particle records instead of gathering, CpuDensityPassesAvx512.cpp) and spread
- *    over the CPU platform's thread pool (its Threads property), which each evaluation visits
- *    twice: once to copy the positions, once for both passes (CpuDensityThreads.h).
+ *    over the CPU platform's thread pool (its Threads property), which an evaluation visits
+ *    once when the list can be reused: copying the positions, checking the list, both
+ *    passes, with barriers between (CpuDensityThreads.h).
  *
  * A system with fewer than 20000 listed pairs per thread of the pool runs on the calling thread
  * alone (a visit of the pool costs more than such pair loops gain from it).
