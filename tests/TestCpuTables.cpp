@@ -3,7 +3,7 @@
  *    them) and the exact (untabulated) mode, on one- and two-type models;
  *  - a Discrete1DFunction of r (steps: no table meets the bound, or only with flagged intervals);
  *  - a pair function singular at r = 0 (tabulated as r phi, or from rlo > 0, or with its first
- *    intervals flagged for exact evaluation) with a pair very close;
+ *    intervals flagged for exact evaluation) with a pair very close, for one type and for two;
  *  - a function with a kink (C1 only) and a pair right at the kink (a flagged interval);
  *  - a global parameter used by f: changing it rebuilds the tables; one used only by F does not;
  *  - EAM tables (Cu_u3, LAMMPS' splines and OpenMM's) on grids through their knots, with no
@@ -125,6 +125,35 @@ void testSingularPair() {
     bool timesR = info["tables"].find("phi as r phi") != string::npos;
     if (info["tabulated"] != "1" || !(timesR || rlo > 0.0054 || rlo + dr * infoNumber(info, "exactIntervals") > 0.0054))
         fail("phi = 0.05/r: the close pair (r = 0.0054) would be read from a table of phi, got " + info["tables"]);
+
+    // The same with two types (asymmetric densities, weights, a singular phi for one type
+    // pair), the close pair between the types, on every instruction set: the several-type
+    // loops' exact evaluation of near pairs.
+    vector<int> type;
+    vector<double> m;
+    randomTypesAndWeights(random, positions.size(), type, m);
+    type[0] = 0;
+    type[1] = 1;
+    auto makeTwo = [&]() {
+        CustomDensityForce* force = new CustomDensityForce();
+        force->setEmbeddingFunction("0.7*(rho-1.2)^2", 0);
+        force->setEmbeddingFunction("0.4*rho^2-0.3*rho", 1);
+        force->setDensityFunction("lucy3d(r,1.3)", 0, 0);
+        force->setDensityFunction("0.5*lucy3d(r,1.1)", 0, 1);
+        force->setDensityFunction("1.5*wendland3d(r,1.2)", 1, 0);
+        force->setDensityFunction("lucy3d(r,1.0)", 1, 1);
+        force->setPairFunction("0.05*(1-r/1.3)^3/r", 0, 1);
+        force->setPairFunction("0.2*wendland3d(r,0.9)", 0, 0);
+        force->setNonbondedMethod(CustomDensityForce::CutoffPeriodic);
+        force->setCutoffDistance(1.3);
+        for (size_t i = 0; i < positions.size(); i++)
+            force->addParticle(type[i], m[i]);
+        return force;
+    };
+    for (const string& isa : supportedInstructionSets()) {
+        ScopedEnvironment setIsa("OPENMM_DENSITY_CPU_ISA", isa);
+        compareWithReference(makeTwo, positions, box, "two types, pair function singular at r = 0, " + isa);
+    }
 }
 
 void testKink() {
