@@ -12,6 +12,12 @@ foreach(source ${TEST_SOURCES})
         OPENMM_DENSITY_PLUGIN_DIR="${OPENMM_DENSITY_PLUGIN_BUILD_DIR}"
         OPENMM_DENSITY_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
     add_test(NAME ${name} COMMAND ${name})
+    # The LAMMPS parity tests and the copper properties run on the Reference platform; run them
+    # on the CPU platform's kernel too (its tables, threads and AVX loops against LAMMPS).
+    if(name MATCHES "^TestEAM(Lammps|CopperProperties)" AND TARGET OpenMMDensityCPU)
+        add_test(NAME ${name}_CPU COMMAND ${name})
+        set_tests_properties(${name}_CPU PROPERTIES ENVIRONMENT "OPENMM_DENSITY_TEST_PLATFORM=CPU")
+    endif()
 endforeach()
 
 # Deserialization from a process that only loads our plugins: linked to OpenMM alone, with no
