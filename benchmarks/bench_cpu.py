@@ -59,15 +59,8 @@ def import_openmmdensity(build_dir):
 
 
 def cpu_kernel_info(openmmdensity):
-    """The CPU kernel's diagnostics ("key=value" lines) for the kernel that ran last."""
-    import ctypes
-    for path in openmmdensity.loadedPlugins:
-        if "DensityCPU" in os.path.basename(path):
-            lib = ctypes.CDLL(path)  # the library OpenMM loaded (same file: same handle)
-            lib.openmmDensityCpuLastKernelInfo.restype = ctypes.c_char_p
-            text = lib.openmmDensityCpuLastKernelInfo().decode()
-            return dict(line.split("=", 1) for line in text.splitlines() if "=" in line)
-    return {}
+    """The CPU kernel's diagnostics for the kernel that ran last (openmmdensity.cpuKernelInfo)."""
+    return openmmdensity.cpuKernelInfo()
 
 
 # ----------------------------------------------------------------------------- models

@@ -101,3 +101,26 @@ def test_help_documents_the_class():
     rendered = pydoc.render_doc(CustomDensityForce, renderer=pydoc.plaintext)
     assert "getDensities(self, context) -> numpy.ndarray" in rendered
     assert "NoCutoff" in rendered
+
+
+def test_cpu_kernel_info_reports_the_kernel_that_ran():
+    od = openmmdensity
+    # The CPU platform's kernel says how it evaluated the force: tabulated, which loops, threads.
+    n = 61
+    system = openmm.System()
+    for _ in range(n):
+        system.addParticle(1.0)
+    force = od.sph.createDensityForce(kernel="lucy2d", h=3.0, epsilon=1.0, pairRange=1.0,
+                                      embedding="(rho-1)^2/2", includeSelf=True, numParticles=n)
+    system.addForce(force)
+    context = openmm.Context(system, openmm.VerletIntegrator(0.01), openmm.Platform.getPlatformByName("CPU"),
+                             {"Threads": "2"})
+    context.setPositions(od.sph.hexagonalPatch(4))
+    context.getState(getEnergy=True)
+    info = od.cpuKernelInfo()
+    assert info["particles"] == str(n)
+    assert info["tabulated"] == "1" and "intervals" in info["tables"]
+    assert info["isa"] in ("avx512", "avx2", "generic")
+    assert info["threads"] == "1"  # 61 particles: too few pairs to use the pool
+    assert int(info["listBuilds"]) == 1
+    assert od.cpuKernelInfo.__doc__ and "isa" in od.cpuKernelInfo.__doc__
