@@ -129,7 +129,6 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
                          const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
     const double* xyzm = p.xyzm;
     const double* table = tables.coefficients + (MULTI ? 0 : tables.pairOffset[0]);
-    const int stride = (MULTI ? 12 : 8);
     const __m512d cutoff2 = _mm512_set1_pd(tables.cutoff2), rlo2 = _mm512_set1_pd(tables.rlo2);
     alignas(64) int offset[8], rowOffset[Block], base[8];
     alignas(64) double st[Block], sr2[Block], sm[Block];
@@ -184,18 +183,7 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
         }
         rho[i] += _mm512_reduce_add_pd(sum);
         if (nearCount > 0)
-            for (int k = 0; k < count; k++) {
-                const int j = js[k];
-                const double dx = xyzm[4 * i] + shift[0] - xyzm[4 * j], dy = xyzm[4 * i + 1] + shift[1] - xyzm[4 * j + 1],
-                             dz = xyzm[4 * i + 2] + shift[2] - xyzm[4 * j + 2];
-                const double r2 = dx * dx + dy * dy + dz * dz;
-                double t;
-                const int interval = locate(std::sqrt(r2), tables.rlo, tables.invdr, tables.n, tables.n - 1, t);
-                const int at = (MULTI ? rowsOfI[p.type[j]] : 0) + stride * interval;
-                const bool flagged = std::isnan(table[at + 1]) || (MULTI && std::isnan(table[at + 5]));
-                if (r2 < tables.cutoff2 && (r2 < tables.rlo2 || flagged))
-                    near.push_back(NearPair{i, j, segment.shift});
-            }
+            collectNearPairs<MULTI>(p, tables, segment, p.x[i] + shift[0], p.y[i] + shift[1], p.z[i] + shift[2], neighbors, near);
     }
 }
 

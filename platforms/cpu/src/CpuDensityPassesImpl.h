@@ -46,6 +46,27 @@ inline double cubicSlope(const double* __restrict table, int at, double t) {
     return table[at + 1] + t * (2.0 * table[at + 2] + 3.0 * t * table[at + 3]);
 }
 
+// The pairs of a segment (its particle i seen at xi, yi, zi) that the tables do not cover:
+// within the cutoff and closer than rlo, or in an interval flagged for exact evaluation (NaN
+// in c1 of a density function).  Appended to near; called by pass 1 when it met any.
+template <bool MULTI>
+void collectNearPairs(const Particles& p, const Tables& tables, const Segment& segment, double xi, double yi, double zi,
+                      const int* neighbors, std::vector<NearPair>& near) {
+    const int stride = (MULTI ? 12 : 8);
+    const int* rowOffset = tables.pairOffset + (MULTI ? p.type[segment.i] * tables.numTypes : 0);
+    for (int k = segment.start; k < segment.end; k++) {
+        const int j = neighbors[k];
+        const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        double t;
+        const int interval = locate(std::sqrt(r2), tables.rlo, tables.invdr, tables.n, tables.n - 1, t);
+        const int at = (MULTI ? rowOffset[p.type[j]] : tables.pairOffset[0]) + interval * stride;
+        const bool flagged = std::isnan(tables.coefficients[at + 1]) || (MULTI && std::isnan(tables.coefficients[at + 5]));
+        if (r2 < tables.cutoff2 && (r2 < tables.rlo2 || flagged))
+            near.push_back(NearPair{segment.i, j, segment.shift});
+    }
+}
+
 template <bool MULTI>
 void densityPass(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                  const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
@@ -92,17 +113,7 @@ void densityPass(const Particles& p, const Tables& tables, const Segment* segmen
         for (int k = 0; k < count; k++)
             rho[js[k]] += toNeighbor[k];
         if (nearCount > 0.0)
-            for (int k = 0; k < count; k++) {
-                const int j = js[k];
-                const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-                const double r2 = dx * dx + dy * dy + dz * dz;
-                double t;
-                const int interval = locate(std::sqrt(r2), rlo, invdr, top, last, t);
-                const int at = (MULTI ? rowOffset[type[j]] : single) + interval * stride;
-                const bool flagged = std::isnan(table[at + 1]) || (MULTI && std::isnan(table[at + 5]));
-                if (r2 < cutoff2 && (r2 < rlo2 || flagged))
-                    near.push_back(NearPair{i, j, segment.shift});
-            }
+            collectNearPairs<MULTI>(p, tables, segment, xi, yi, zi, neighbors, near);
     }
 }
 
