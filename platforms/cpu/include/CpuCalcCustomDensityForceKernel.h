@@ -111,6 +111,8 @@ private:
     void computeParameterDerivatives(OpenMM::ContextImpl& context);
     template <class Visit>
     void forEachPair(int thread, Visit visit);
+    /** r_i - r_j of a near pair (its image shift included). */
+    void nearSeparation(const CpuDensity::NearPair& pair, double& dx, double& dy, double& dz) const;
     void exactPairDensity(ThreadData& data, int i, int j, double r);
     void exactPairForce(ThreadData& data, int i, int j, double dx, double dy, double dz, double r2, bool virial);
     /** body(thread) on every thread; throws the first thread's error. */

@@ -195,7 +195,7 @@ void CpuCalcCustomDensityForceKernel::copyParametersToContext(ContextImpl& conte
 
 void CpuCalcCustomDensityForceKernel::runThreads(const std::function<void(int)>& body) {
     runPhases({body});
-    throwThreadError(0, (int) 1e9);
+    throwThreadError(0, 0);
 }
 
 int CpuCalcCustomDensityForceKernel::runPhases(const vector<std::function<void(int)> >& phases) {
@@ -439,6 +439,13 @@ void CpuCalcCustomDensityForceKernel::beginPasses() {
     currentTables = tables.getTables();
 }
 
+void CpuCalcCustomDensityForceKernel::nearSeparation(const NearPair& pair, double& dx, double& dy, double& dz) const {
+    const double* s = list.getShifts() + 3 * pair.shift;
+    dx = list.x[pair.i] + s[0] - list.x[pair.j];
+    dy = list.y[pair.i] + s[1] - list.y[pair.j];
+    dz = list.z[pair.i] + s[2] - list.z[pair.j];
+}
+
 void CpuCalcCustomDensityForceKernel::densityThread(int thread) {
     // Pass 1 over the thread's pairs, into its own buffer.
     ThreadData& data = threadData[thread];
@@ -449,9 +456,8 @@ void CpuCalcCustomDensityForceKernel::densityThread(int thread) {
         passes.density(currentParticles, currentTables, threadList.segments.data(), threadList.segments.size(),
                        threadList.neighbors.data(), data.rho.data(), data.scratch.data(), data.near);
         for (const NearPair& pair : data.near) {
-            const double* s = currentParticles.shifts + 3 * pair.shift;
-            double dx = list.x[pair.i] + s[0] - list.x[pair.j], dy = list.y[pair.i] + s[1] - list.y[pair.j],
-                   dz = list.z[pair.i] + s[2] - list.z[pair.j];
+            double dx, dy, dz;
+            nearSeparation(pair, dx, dy, dz);
             exactPairDensity(data, pair.i, pair.j, std::sqrt(dx * dx + dy * dy + dz * dz));
         }
     }
@@ -532,8 +538,8 @@ double CpuCalcCustomDensityForceKernel::finishDensities() {
 
 double CpuCalcCustomDensityForceKernel::computeDensities(ContextImpl& context) {
     beginEvaluation(context);
-    runThreads([&](int thread) { densityThread(thread); });
-    runThreads([&](int thread) { embeddingThread(thread); });
+    runPhases({[&](int thread) { densityThread(thread); }, [&](int thread) { embeddingThread(thread); }});
+    throwThreadError(0, 1);
     return finishDensities();
 }
 
@@ -552,9 +558,8 @@ void CpuCalcCustomDensityForceKernel::forceThread(int thread, bool virial) {
                                        threadList.neighbors.data(), dFdrho.data(), data.force.data(),
                                        virial ? data.virial.data() : NULL, data.scratch.data());
         for (const NearPair& pair : data.near) {
-            const double* s = currentParticles.shifts + 3 * pair.shift;
-            double dx = list.x[pair.i] + s[0] - list.x[pair.j], dy = list.y[pair.i] + s[1] - list.y[pair.j],
-                   dz = list.z[pair.i] + s[2] - list.z[pair.j];
+            double dx, dy, dz;
+            nearSeparation(pair, dx, dy, dz);
             exactPairForce(data, pair.i, pair.j, dx, dy, dz, dx * dx + dy * dy + dz * dz, virial);
         }
     }
@@ -597,8 +602,9 @@ double CpuCalcCustomDensityForceKernel::pairEnergy() const {
 }
 
 double CpuCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* forces, vector<vector<double> >* virials) {
-    runThreads([&](int thread) { forceThread(thread, virials != NULL); });
-    runThreads([&](int thread) { gatherThread(thread, forces, virials); });
+    runPhases({[&](int thread) { forceThread(thread, virials != NULL); },
+               [&](int thread) { gatherThread(thread, forces, virials); }});
+    throwThreadError(0, 1);
     return pairEnergy();
 }
 
