@@ -12,10 +12,9 @@ using std::vector;
 
 namespace {
 
-// Index of the image shift -(m0 a + m1 b + m2 c), m in {-1, 0, 1}^3; 13 is no shift.
-const int NoShiftIndex = 13;
+// Index of the image shift -(m0 a + m1 b + m2 c), m in {-1, 0, 1}^3; NoShift (13) is none.
 inline int shiftIndex(int m0, int m1, int m2) {
-    return 13 + m0 + 3 * m1 + 9 * m2;
+    return NoShift + m0 + 3 * m1 + 9 * m2;
 }
 
 // The 13 cell offsets of a half stencil: each unordered pair of neighbouring cells once.
@@ -200,7 +199,8 @@ void CpuDensityNeighborList::buildThread(int thread, const Vec3* box, double rad
         numUsed = 0;
         for (int q = 0; q < numRanges; q++) {
             const Range& range = ranges[q];
-            const int from = (q == 0 && range.shift == NoShiftIndex && range.from <= i && i < range.to ? i + 1 : range.from);
+            // (ranges[0] is i's own cell, never skipped: its candidates are the particles after i.)
+            const int from = (q == 0 ? i + 1 : range.from);
             if (range.to <= from)
                 continue;
             const double* sh = shifts + 3 * range.shift;
