@@ -58,11 +58,6 @@ def import_openmmdensity(build_dir):
     return openmm, openmmdensity
 
 
-def cpu_kernel_info(openmmdensity):
-    """The CPU kernel's diagnostics for the kernel that ran last (openmmdensity.cpuKernelInfo)."""
-    return openmmdensity.cpuKernelInfo()
-
-
 # ----------------------------------------------------------------------------- models
 
 def read_funcfl(path):
@@ -203,7 +198,7 @@ def run_worker(spec, build_dir):
         integrator.step(steps)
         best = min(best, time.perf_counter() - t0)
     after = rss_bytes()
-    info = cpu_kernel_info(od) if engine == "cpu" else {}
+    info = od.cpuKernelInfo() if engine == "cpu" else {}
     print(json.dumps(dict(energy=energy, us=best / steps / n * 1e6, first_s=first, n=n, steps=steps,
                           memory_per_atom=(after - before) / n,
                           kernel_bytes_per_atom=float(info.get("memoryBytes", "nan")) / n,
