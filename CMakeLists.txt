@@ -35,6 +35,9 @@ target_link_libraries(OpenMMDensity PUBLIC OpenMM::OpenMM)
 target_compile_definitions(OpenMMDensity PRIVATE OPENMM_DENSITY_BUILDING_SHARED_LIBRARY)
 set_target_properties(OpenMMDensity PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
+# ---- libOpenMMDensityEAM: the EAM potential-file readers (kept out of the core library) ----
+add_subdirectory(openmmapi/eam)
+
 # ---- platforms ----
 add_subdirectory(platforms/reference)
 if(OPENMM_DENSITY_BUILD_CPU AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/platforms/cpu/CMakeLists.txt")
@@ -61,7 +64,7 @@ endif()
 # ---- install ----
 install(TARGETS OpenMMDensity LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES openmmapi/include/CustomDensityForce.h openmmapi/include/CustomDensityKernels.h
-              openmmapi/include/EAMPotential.h openmmapi/include/LammpsSplineFunction.h
+              openmmapi/include/LammpsSplineFunction.h
               serialization/include/CustomDensityForceProxy.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity)
 install(FILES openmmapi/include/internal/windowsExportDensity.h openmmapi/include/internal/CustomDensityForceImpl.h

@@ -38,7 +38,7 @@ set(SWIG_SOURCES
     "${CMAKE_CURRENT_SOURCE_DIR}/openmmdensity_docstrings.i"
     "${CMAKE_SOURCE_DIR}/openmmapi/include/CustomDensityForce.h"
     "${CMAKE_CURRENT_SOURCE_DIR}/eam.i"
-    "${CMAKE_SOURCE_DIR}/openmmapi/include/EAMPotential.h"
+    "${CMAKE_SOURCE_DIR}/openmmapi/eam/include/EAMPotential.h"
     "${CMAKE_SOURCE_DIR}/openmmapi/include/LammpsSplineFunction.h")
 add_custom_command(
     OUTPUT "${SWIG_WRAPPER}" "${SWIG_PROXY}"
@@ -50,7 +50,7 @@ add_custom_command(
     VERBATIM)
 
 Python3_add_library(_openmmdensity MODULE WITH_SOABI "${SWIG_WRAPPER}")
-target_link_libraries(_openmmdensity PRIVATE OpenMMDensity Python3::NumPy)
+target_link_libraries(_openmmdensity PRIVATE OpenMMDensity OpenMMDensityEAM Python3::NumPy)
 # SWIG's generated code trips a few warnings that are not ours to fix.
 target_compile_options(_openmmdensity PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wno-unused-parameter -Wno-missing-field-initializers>)
 set_target_properties(_openmmdensity PROPERTIES

@@ -105,9 +105,10 @@ public:
     const std::vector<std::string>& getFiles() const;
     CustomDensityForce* createForce(const std::vector<std::string>& elementOfEachAtom, bool lammpsInterpolation = true,
                                     CustomDensityForce::NonbondedMethod method = CustomDensityForce::CutoffPeriodic) const;
-    static long long getNumOutOfRange(const CustomDensityForce& force);
-    static void resetOutOfRange(const CustomDensityForce& force);
 };
+
+long long getNumTableEvaluationsOutOfRange(const CustomDensityForce& force);
+void resetTableEvaluationsOutOfRange(const CustomDensityForce& force);
 
 class LammpsSplineFunction : public OpenMM::TabulatedFunction {
 public:

@@ -7,7 +7,7 @@ foreach(source ${TEST_SOURCES})
     get_filename_component(name ${source} NAME_WE)
     add_executable(${name} ${source})
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/openmmapi/src)
-    target_link_libraries(${name} PRIVATE OpenMMDensity)
+    target_link_libraries(${name} PRIVATE OpenMMDensity OpenMMDensityEAM)
     target_compile_definitions(${name} PRIVATE
         OPENMM_DENSITY_PLUGIN_DIR="${OPENMM_DENSITY_PLUGIN_BUILD_DIR}"
         OPENMM_DENSITY_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

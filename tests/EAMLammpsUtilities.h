@@ -315,7 +315,7 @@ inline Result runOpenMM(const Configuration& c, const DensityPlugin::EAMPotentia
     for (double e : force->getParticleEnergies(context))
         result.atomEnergies.push_back(e / kj);
     result.densities = force->getDensities(context);
-    result.outOfRange = DensityPlugin::EAMPotential::getNumOutOfRange(*force);
+    result.outOfRange = DensityPlugin::getNumTableEvaluationsOutOfRange(*force);
     return result;
 }
 

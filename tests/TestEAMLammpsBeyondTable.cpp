@@ -2,7 +2,7 @@
  * pass rho_max, where LAMMPS continues F linearly with its end slope.  Parity with LAMMPS
  * there for a funcfl file (Cu_u3.eam, whose LAMMPS grid ends one spacing below rho_max, so
  * F is also held constant over that last spacing) and a setfl file (CuNi.eam.alloy), and
- * the out-of-range evaluations are counted (EAMPotential::getNumOutOfRange) while an
+ * the out-of-range evaluations are counted (getNumTableEvaluationsOutOfRange) while an
  * uncompressed crystal counts none. */
 
 #include "EAMLammpsUtilities.h"

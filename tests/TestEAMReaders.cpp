@@ -2,8 +2,10 @@
  * is known without LAMMPS: units (eV -> kJ/mol, Angstrom -> nm), which table is used at
  * which atom (setfl: the neighbour's density; Finnis-Sinclair: the ordered pair's, as
  * LAMMPS reads the file), funcfl's pair term 27.2*0.529 Z_i Z_j / r, masses; and the
- * errors: truncated tables, non-numeric entries, bad header lines, missing files, mixed
- * formats, unknown elements, each naming the file, the line and what was expected. */
+ * errors: truncated tables, non-numeric entries, bytes that are not UTF-8, bad header lines,
+ * funcfl counts that disagree with the tables, missing files, mixed formats, unknown
+ * elements, each naming the file, the line and what was expected; and the exact kJ/mol per
+ * eV. */
 
 #include "DensityTestUtilities.h"
 #include "CustomDensityForce.h"
@@ -30,7 +32,7 @@ using std::vector;
 
 namespace {
 
-const double kj = 96.48533212;
+const double kj = EAMPotential::KJPerEV;
 const int NRHO = 2001, NR = 3001;
 const double DRHO = 0.005, DR = 0.002, RC = 5.8;
 
@@ -352,6 +354,55 @@ void testErrors(const Scratch& s, const string& setfl, const vector<int>& starts
     DensityTest::assertThrowsWith([&]() { alloy.createForce({"Al"}, true, CustomDensityForce::NoCutoff); }, "CutoffPeriodic or CutoffNonPeriodic",
                                   "NoCutoff");
     DensityTest::assertThrowsWith([&]() { EAMPotential().createForce({"Al"}); }, "no potential file has been read", "an empty potential");
+
+    // A byte that is not UTF-8 is shown escaped (Python could not show the message otherwise).
+    writeText(bad, replaceFirstToken(text, line, "0.5\xff"));
+    DensityTest::assertThrowsWith([&]() { EAMPotential p(bad); }, "found '0.5\\xff'", "a byte that is not UTF-8");
+}
+
+/** funcfl: a grid line whose counts disagree with the tables is refused, not read shifted. */
+void testFuncflCounts(const Scratch& s) {
+    string good = readAll(s.dir + "/a.eam");
+    string bad = s.dir + "/shifted.eam";
+    // Nrho 5 too small: the tables would be read shifted (four values at the end of a line skipped, one left over).
+    std::stringstream grid;
+    grid.precision(17);
+    grid << NRHO - 5 << " " << DRHO << " " << NR << " " << DR << " " << RC;
+    std::istringstream in(good);
+    std::stringstream out;
+    string l;
+    for (int n = 1; std::getline(in, l); n++)
+        out << (n == 3 ? grid.str() : l) << "\n";
+    writeText(bad, out.str());
+    DensityTest::assertThrowsWith([&]() { EAMPotential p(bad); },
+                                  "gives Nrho = 1996 and Nr = 3001, so 7998 table values (F, then Z and rho), but the file holds 5 more",
+                                  "a funcfl Nrho smaller than its table");
+    DensityTest::assertThrowsWith([&]() { EAMPotential p(bad); }, "the counts disagree with the tables", "a funcfl count (what)");
+    // Nrho 2 too small: one value of F's last full line would be skipped, one is left at the end.
+    grid.str("");
+    grid << NRHO - 2 << " " << DRHO << " " << NR << " " << DR << " " << RC;
+    std::istringstream in2(good);
+    out.str("");
+    for (int n = 1; std::getline(in2, l); n++)
+        out << (n == 3 ? grid.str() : l) << "\n";
+    writeText(bad, out.str());
+    DensityTest::assertThrowsWith([&]() { EAMPotential p(bad); }, "holds 2 more (1 at the ends of tables' last lines)",
+                                  "a funcfl Nrho two smaller than its table");
+    // Too large: the last table is truncated.
+    writeText(bad, replaceFirstToken(good, 3, "2006"));
+    DensityTest::assertThrowsWith([&]() { EAMPotential p(bad); }, "the table is truncated", "a funcfl Nrho larger than its table");
+}
+
+/** 1 eV in kJ/mol: e N_A / 1000 with the exact SI values, to the nearest double. */
+void testUnitConstant() {
+    // 1.602176634 * 6.02214076 = 9.648533212331001 84 (exact), so e N_A / 1000 = 96.4853321233100184.
+    ASSERT(EAMPotential::KJPerEV == 96.485332123310018);
+    long double exact = 96.4853321233100184L;
+    double below = std::nextafter(EAMPotential::KJPerEV, 0.0), above = std::nextafter(EAMPotential::KJPerEV, 200.0);
+    ASSERT(std::fabs((long double) EAMPotential::KJPerEV - exact) <= std::fabs((long double) below - exact));
+    ASSERT(std::fabs((long double) EAMPotential::KJPerEV - exact) <= std::fabs((long double) above - exact));
+    // The value used before (96.48533212) is 3.4e-11 relative off: far more than round-off.
+    ASSERT(std::fabs(96.48533212 / EAMPotential::KJPerEV - 1) > 3e-11);
 }
 
 void run() {
@@ -369,6 +420,8 @@ void run() {
     testSetfl(fs, true);
     testFuncfl(s.dir + "/a.eam", s.dir + "/b.eam");
     testErrors(s, setfl, starts);
+    testFuncflCounts(s);
+    testUnitConstant();
 }
 
 } // namespace

@@ -10,6 +10,10 @@ import operator
 
 from openmm import unit
 
+#: kJ/mol per eV: e N_A / 1000 with the exact SI values e = 1.602176634e-19 C and
+#: N_A = 6.02214076e23 /mol (the nearest double; C++: EAMPotential::KJPerEV).
+KJ_PER_EV = 96.485332123310018
+
 
 def _plain_number(value, what):
     if isinstance(value, bool) or not isinstance(value, numbers.Real):

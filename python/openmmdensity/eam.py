@@ -10,7 +10,7 @@ Repository and builds a :class:`~openmmdensity.CustomDensityForce` (or a whole
 - Finnis-Sinclair ``.eam.fs`` (``pair_style eam/fs``).
 
 Units are converted exactly (files: eV and Angstrom; OpenMM: kJ/mol and nm, 1 eV =
-96.48533212 kJ/mol); masses come from the file.  Example::
+96.485332123310018 kJ/mol, the product of the exact SI e and N_A); masses come from the file.  Example::
 
     from openmm import app, unit
     import openmm, openmmdensity.eam as eam
@@ -37,13 +37,16 @@ import numpy as _np
 import openmm as _openmm
 from openmm import unit as _unit
 
-from .openmmdensity import CustomDensityForce, LammpsSplineFunction, _EAMPotential
+from . import _units
+from .openmmdensity import (CustomDensityForce, LammpsSplineFunction, _EAMPotential,
+                            getNumTableEvaluationsOutOfRange as _numOutOfRange,
+                            resetTableEvaluationsOutOfRange as _resetOutOfRange)
 
 __all__ = ["EAMPotential", "LammpsSplineFunction", "atomEnergies", "atomStresses",
            "numOutOfRange", "resetOutOfRange", "KJ_PER_EV", "BAR_A3_PER_EV_LAMMPS"]
 
-#: kJ/mol per eV (exact conversion used throughout).
-KJ_PER_EV = _EAMPotential.KJPerEV
+#: kJ/mol per eV, e N_A / 1000 with the exact SI e and N_A (the C++ EAMPotential.KJPerEV).
+KJ_PER_EV = _units.KJ_PER_EV
 #: LAMMPS' metal-units factor from eV to bar*Angstrom^3 (force->nktv2p), for stress/atom.
 BAR_A3_PER_EV_LAMMPS = 1.6021765e6
 
@@ -247,9 +250,9 @@ def atomStresses(context, forceOrSystem, lammpsUnits=False):
 def numOutOfRange(forceOrSystem):
     """How many table evaluations fell outside the tables (densities above rho_max, mostly,
     continued linearly as LAMMPS does) since the force was made or reset."""
-    return _EAMPotential.getNumOutOfRange(_eamForce(forceOrSystem))
+    return _numOutOfRange(_eamForce(forceOrSystem))
 
 
 def resetOutOfRange(forceOrSystem):
     """Reset the counts of :func:`numOutOfRange` (and re-arm the one-time warning)."""
-    _EAMPotential.resetOutOfRange(_eamForce(forceOrSystem))
+    _resetOutOfRange(_eamForce(forceOrSystem))

@@ -2,12 +2,13 @@
 #define OPENMM_DENSITY_EAM_POTENTIAL_H_
 
 /* openmm-density: embedded-atom-method potential files (LAMMPS / NIST formats) as a
- * CustomDensityForce.
+ * CustomDensityForce.  Part of libOpenMMDensityEAM (openmmapi/eam/), the file readers kept
+ * out of the core library libOpenMMDensity.
  * Licensed under the MIT licence (see LICENSE). */
 
 #include "CustomDensityForce.h"
-#include "internal/windowsExportDensity.h"
-#include "openmm/Context.h"
+#include "internal/windowsExportDensityEAM.h"
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -30,9 +31,9 @@ namespace DensityPlugin {
  *
  * createForce() turns it into a CustomDensityForce whose particle types are the element
  * indices (getElements() order), with
- *     F_a(rho) = 96.48533212 * F_a^file(rho)                 (kJ/mol; 1 eV = 96.48533212 kJ/mol)
- *     f_ab(r)  = rho_ab^file(10 r)                           (r in nm, 10 r in Angstrom)
- *     phi_ab(r) = 96.48533212 * [r phi]_ab^file(10 r) / (10 r)
+ *     F_a(rho) = KJPerEV * F_a^file(rho)                 (kJ/mol; 1 eV = 96.485332123310018 kJ/mol)
+ *     f_ab(r)  = rho_ab^file(10 r)                       (r in nm, 10 r in Angstrom)
+ *     phi_ab(r) = KJPerEV * [r phi]_ab^file(10 r) / (10 r)
  * no self density, the file's cutoff, and by default the tables interpolated exactly as
  * LAMMPS interpolates them (LammpsSplineFunction, including LAMMPS' behaviour beyond the
  * tables), so that energies and forces agree with LAMMPS to round-off; OpenMM's natural
@@ -42,9 +43,10 @@ namespace DensityPlugin {
  * CustomDensityForce::getParticleVirials().
  *
  * Read errors throw an OpenMMException naming the file, the line and what was expected;
- * truncated tables and non-numeric entries are errors.
+ * truncated tables, non-numeric entries and (funcfl) a header whose counts disagree with the
+ * number of values in the file are errors.
  */
-class OPENMM_EXPORT_DENSITY EAMPotential {
+class OPENMM_EXPORT_DENSITY_EAM EAMPotential {
 public:
     /** The file formats. */
     enum Format {
@@ -52,13 +54,17 @@ public:
         Setfl = 1,
         FinnisSinclair = 2
     };
-    /** kJ/mol per eV (CODATA 2018, as OpenMM's unit system). */
+    /** kJ/mol per eV: e N_A / 1000 with the exact SI values e = 1.602176634e-19 C and
+     * N_A = 6.02214076e23 /mol, i.e. 96.485332123310018 (the nearest double). */
     static const double KJPerEV;
     /** Angstrom per nm. */
     static const double AngstromPerNm;
 
     /** An empty potential; add files with load(). */
     EAMPotential();
+    EAMPotential(const EAMPotential& other);
+    EAMPotential& operator=(const EAMPotential& other);
+    ~EAMPotential();
     /** Read one file; the format follows from its name (see formatOfPath()). */
     explicit EAMPotential(const std::string& path);
     /** Read several funcfl files, one element each (like several LAMMPS pair_coeff lines). */
@@ -112,13 +118,6 @@ public:
     CustomDensityForce* createForceFromIndices(const std::vector<int>& elementIndexOfEachAtom, bool lammpsInterpolation = true,
                                                CustomDensityForce::NonbondedMethod method = CustomDensityForce::CutoffPeriodic) const;
 
-    /** How many table evaluations of a force's LammpsSplineFunctions fell outside their
-     * tables (densities above rho_max, mostly) since the force was made or the counts were
-     * reset; 0 for forces without such functions. */
-    static long long getNumOutOfRange(const CustomDensityForce& force);
-    /** Reset the counts of getNumOutOfRange() (and re-arm their one-time warnings). */
-    static void resetOutOfRange(const CustomDensityForce& force);
-
     /** The tables in LAMMPS' form for a set of elements (what createForce() uses), eV and
      * Angstrom; for funcfl the grid depends on which elements are in use. */
     struct Tables {
@@ -135,30 +134,17 @@ public:
     Tables getTables(const std::vector<int>& elementsInUse) const;
 
 private:
-    struct Element {
-        std::string name;
-        int atomicNumber;
-        double mass, latticeConstant;
-        std::string latticeType;
-        // funcfl: the file's own grid and tables
-        int nrho, nr;
-        double drho, dr, cutoff;
-        std::vector<double> F, Z, rho;
-    };
-    Format format;
-    bool loaded;
-    std::vector<std::string> files;
-    std::vector<Element> elements;
-    std::vector<std::string> elementNames;
-    // setfl / Finnis-Sinclair: one grid for all
-    int nrho, nr;
-    double drho, dr, cutoff;
-    std::vector<std::vector<double> > F;                   // [a]
-    std::vector<std::vector<std::vector<double> > > rho;   // setfl: [b][0]; fs: [b][a] as in the file (block of b, a-th)
-    std::vector<std::vector<std::vector<double> > > rphi;  // [a][b], a >= b
-    void readFuncfl(const std::string& path, const std::string& elementName);
-    void readSetfl(const std::string& path, bool finnisSinclair);
+    /** What the files gave (EAMFileContents.h): the elements and their tables. */
+    struct Contents;
+    std::unique_ptr<Contents> contents;
 };
+
+/** How many evaluations of a force's LammpsSplineFunction tables fell outside them (densities
+ * above rho_max, mostly) since the force was made or the counts were reset; 0 for a force
+ * without such tables.  (The tables count, not the potential that read the files.) */
+OPENMM_EXPORT_DENSITY_EAM long long getNumTableEvaluationsOutOfRange(const CustomDensityForce& force);
+/** Reset the counts of getNumTableEvaluationsOutOfRange() (and re-arm their one-time warnings). */
+OPENMM_EXPORT_DENSITY_EAM void resetTableEvaluationsOutOfRange(const CustomDensityForce& force);
 
 } // namespace DensityPlugin
 
