@@ -13,6 +13,7 @@ target_compile_definitions(drop2d PRIVATE
 if(OPENMM_DENSITY_BUILD_TESTS)
     enable_testing()
     add_test(NAME example_drop2d COMMAND drop2d --time 20 --quiet)
+    set_tests_properties(example_drop2d PROPERTIES LABELS examples)
 endif()
 
 # Smoke runs of the Python examples (short modes), against the build tree's package.
@@ -28,5 +29,5 @@ if(OPENMM_DENSITY_BUILD_TESTS AND OPENMM_DENSITY_BUILD_PYTHON)
     add_test(NAME example_rayleigh_quick
              COMMAND ${EXAMPLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/rayleigh_drop.py --quick
                      --output ${CMAKE_CURRENT_BINARY_DIR}/output)
-    set_tests_properties(example_isomorphism example_rayleigh_quick PROPERTIES ENVIRONMENT "${EXAMPLE_ENV}")
+    set_tests_properties(example_isomorphism example_rayleigh_quick PROPERTIES ENVIRONMENT "${EXAMPLE_ENV}" LABELS examples)
 endif()

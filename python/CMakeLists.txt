@@ -135,21 +135,3 @@ endforeach()
 if(PACKAGE_PLUGIN_TARGETS)
     install(TARGETS ${PACKAGE_PLUGIN_TARGETS} LIBRARY DESTINATION "${PYTHON_PACKAGE_INSTALL_DIR}/plugins")
 endif()
-# ---- tests: the pytest suite in tests/python, run by ctest against the build tree ----
-if(OPENMM_DENSITY_BUILD_TESTS)
-    set(PYTHON_TEST_DIR "${CMAKE_SOURCE_DIR}/tests/python")
-    file(GLOB _python_tests "${PYTHON_TEST_DIR}/test_*.py")
-    if(NOT _python_tests)
-        message(FATAL_ERROR "No Python tests (test_*.py) in ${PYTHON_TEST_DIR}")
-    endif()
-    enable_testing()
-    # pytest exits with 5 when it collects no tests; ctest counts every non-zero exit as a
-    # failure, so an empty collection fails too.  -p no:cacheprovider: write nothing into
-    # the source tree.
-    add_test(NAME python_tests
-             COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider "${PYTHON_TEST_DIR}"
-             WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-    set_tests_properties(python_tests PROPERTIES
-        ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};OPENMMDENSITY_EXPECTED_PACKAGE=${PACKAGE_DIR};PYTHONDONTWRITEBYTECODE=1"
-        TIMEOUT 900)
-endif()

@@ -253,21 +253,19 @@ static void testExactlyAtCutoff(const string& platform) {
     checkRelative(ours.energy, expected, tolerances(platform).energy, what + ": energy by hand");
 }
 
-static void runTests() {
-    for (const string& platform : DensityTest::testPlatforms()) {
-        test2DModel(platform, CustomDensityForce::CutoffNonPeriodic);
-        test2DModel(platform, CustomDensityForce::NoCutoff);
-        testTwoTypePeriodic(platform, false, false);
-        testTwoTypePeriodic(platform, true, false);
-        testTwoTypePeriodic(platform, false, true);
-        testTwoTypePeriodic(platform, true, true, true);
-        test2DModel(platform, CustomDensityForce::CutoffNonPeriodic, 20, 2.0);
-        testTwoTypeLargeCluster(platform);
-        for (const string& kernel : kernelNames())
-            testKernel(platform, kernel);
-        testExactlyAtCutoff(platform);
-        cout << "platform " << platform << ": ok" << endl;
-    }
+static void runTests(const string& platform) {
+    test2DModel(platform, CustomDensityForce::CutoffNonPeriodic);
+    test2DModel(platform, CustomDensityForce::NoCutoff);
+    testTwoTypePeriodic(platform, false, false);
+    testTwoTypePeriodic(platform, true, false);
+    testTwoTypePeriodic(platform, false, true);
+    testTwoTypePeriodic(platform, true, true, true);
+    test2DModel(platform, CustomDensityForce::CutoffNonPeriodic, 20, 2.0);
+    testTwoTypeLargeCluster(platform);
+    for (const string& kernel : kernelNames())
+        testKernel(platform, kernel);
+    testExactlyAtCutoff(platform);
+    cout << "platform " << platform << ": ok" << endl;
 }
 
-DENSITY_TEST_MAIN(runTests)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

@@ -10,7 +10,7 @@ using namespace EAMTest;
 
 namespace {
 
-void run() {
+void runTests(const string& platform) {
     const string file = potentialPath("CuNi.eam.alloy");
     EAMPotential cuni(file);
     ASSERT(cuni.getFormat() == EAMPotential::Setfl);
@@ -63,8 +63,8 @@ void run() {
     vector<Result> lammps = runLammps(jobs);
     vector<Result> ours;
     for (int k = 0; k < (int) jobs.size(); k++) {
-        ours.push_back(runOpenMM(jobs[k].configuration, cuni, typeElements[k]));
-        assertParity(names[k], lammps[k], ours.back());
+        ours.push_back(runOpenMM(platform, jobs[k].configuration, cuni, typeElements[k]));
+        assertParity(platform, names[k], lammps[k], ours.back());
     }
     // Swapping type labels changes nothing physical.
     ASSERT_EQUAL_TOL(ours[0].energy, ours[1].energy, 1e-13);
@@ -72,4 +72,4 @@ void run() {
 
 } // namespace
 
-DENSITY_TEST_MAIN(run)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

@@ -4,6 +4,7 @@
  * gradient of the energy along a real trajectory, on every platform. */
 
 #include "CustomDensityForce.h"
+#include "DensityTestTolerances.h"
 #include "DensityTestUtilities.h"
 #include "openmm/Context.h"
 #include "openmm/State.h"
@@ -137,13 +138,12 @@ static void testEnergyConservation(const string& platformName) {
     ASSERT(fine.maxRelativeEnergyError < ENERGY_BOUND);
     ASSERT(fine.maxRelativeEnergyError > 0);
     ASSERT(ratio > 8 && ratio < 32);  // Verlet's energy error scales as dt^2
-    ASSERT(fine.maxMomentumChange < 1e-10);
-    ASSERT(coarse.maxMomentumChange < 1e-10);
+    ASSERT(fine.maxMomentumChange < DensityTest::tolerances(platformName).momentum);
+    ASSERT(coarse.maxMomentumChange < DensityTest::tolerances(platformName).momentum);
 }
 
-static void runTests() {
-    for (const string& platform : DensityTest::testPlatforms())
-        testEnergyConservation(platform);
+static void runTests(const string& platform) {
+    testEnergyConservation(platform);
 }
 
-DENSITY_TEST_MAIN(runTests)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

@@ -22,12 +22,12 @@ using namespace GBTest;
 using namespace OpenMM;
 using namespace std;
 
-static const double FD_TOLERANCE = 1e-6;      // of max |F|
-static const double NET_FORCE_TOLERANCE = 1e-10;
-
-/** Compare forces to finite differences for the listed particles; return the worst relative error. */
-static double checkAgainstFiniteDifferences(Context& context, const vector<Vec3>& positions, const vector<int>& particles,
-                                            double step, int order, int dims, double tol, const string& what) {
+/** Compare forces to finite differences for the listed particles (tolerance: tol times the
+ * platform's finiteDifference); return the worst relative error. */
+static double checkAgainstFiniteDifferences(const string& platform, Context& context, const vector<Vec3>& positions,
+                                            const vector<int>& particles, double step, int order, int dims, double tol,
+                                            const string& what) {
+    tol *= tolerances(platform).finiteDifference;
     context.setPositions(positions);
     EnergyForces analytic = evaluate(context);
     checkFinite(analytic.energy, what + ": energy");
@@ -45,7 +45,7 @@ static double checkAgainstFiniteDifferences(Context& context, const vector<Vec3>
             worst = max(worst, fabs(selectedAnalytic[k][d] - selectedFD[k][d]) / scale);
     // checkForces scales by max |F| of the finite differences, nearly the same number
     checkForces(selectedAnalytic, selectedFD, tol, what + " (forces vs finite differences)");
-    checkNetForceZero(analytic.forces, NET_FORCE_TOLERANCE, what);
+    checkNetForceZero(analytic.forces, tolerances(platform).netForce, what);
     if (!(scale > 1e-3))
         fail(what + ": forces are tiny (max |F| = " + number(scale) + "), the comparison would be weak");
     return worst;
@@ -77,7 +77,7 @@ static void test2DModel(const string& platform) {
     for (int i = 0; i < n; i += 3)
         subset.push_back(i);
     subset.push_back(n - 1);   // the outermost corner
-    double worst = checkAgainstFiniteDifferences(*sim->context, positions, subset, 1e-4, 4, 2, FD_TOLERANCE, what);
+    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, subset, 1e-4, 4, 2, 1, what);
     EnergyForces ef = evaluate(*sim->context);
     for (int i = 0; i < n; i++)
         if (ef.forces[i][2] != 0.0)
@@ -115,7 +115,7 @@ static void testTwoType(const string& platform, bool includeSelf, bool triclinic
         force->addParticle(type[i], m[i]);
     unique_ptr<Simulation> sim = makeSimulation(force, positions, platform, box);
     // quartic3d and (1-r)^2 step(1-r) are only C1: second-order stencil, small step
-    double worst = checkAgainstFiniteDifferences(*sim->context, positions, allParticles(n), 1e-6, 2, 3, FD_TOLERANCE, what);
+    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, allParticles(n), 1e-6, 2, 3, 1, what);
     cout << what << ": worst FD error " << worst << endl;
 }
 
@@ -142,7 +142,7 @@ static void testTabulated(const string& platform) {
     for (int i = 0; i < n; i++)
         force->addParticle();
     unique_ptr<Simulation> sim = makeSimulation(force, positions, platform);
-    double worst = checkAgainstFiniteDifferences(*sim->context, positions, allParticles(n), 1e-4, 4, 3, 2 * FD_TOLERANCE, what);
+    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, allParticles(n), 1e-4, 4, 3, 2, what);
     cout << what << ": worst FD error " << worst << endl;
 }
 
@@ -164,8 +164,8 @@ static void testKernel(const string& platform, const string& kernel) {
     for (int i = 0; i < n; i++)
         force->addParticle();
     unique_ptr<Simulation> sim = makeSimulation(force, positions, platform);
-    double worst = checkAgainstFiniteDifferences(*sim->context, positions, allParticles(n), c1 ? 1e-6 : 1e-4, c1 ? 2 : 4,
-                                                 twoD ? 2 : 3, FD_TOLERANCE, what);
+    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, allParticles(n), c1 ? 1e-6 : 1e-4, c1 ? 2 : 4,
+                                                 twoD ? 2 : 3, 1, what);
     cout << what << ": worst FD error " << worst << endl;
 }
 
@@ -203,24 +203,22 @@ static void testParameterDerivatives(const string& platform) {
         };
         double fd = (8 * (energy(p0 + step) - energy(p0 - step)) - (energy(p0 + 2 * step) - energy(p0 - 2 * step))) / (12 * step);
         context.setParameter(name, p0);
-        checkRelative(derivatives[name], fd, 1e-6, what + ": dE/d" + name);
+        checkRelative(derivatives[name], fd, tolerances(platform).finiteDifference, what + ": dE/d" + name);
         if (!(fabs(fd) > 1e-3))
             fail(what + ": dE/d" + string(name) + " is tiny (" + number(fd) + "), the check would be weak");
     }
 }
 
-static void runTests() {
-    for (const string& platform : DensityTest::testPlatforms()) {
-        test2DModel(platform);
-        testTwoType(platform, false, false);
-        testTwoType(platform, true, false);
-        testTwoType(platform, false, true);
-        testTwoType(platform, true, true);
-        testTabulated(platform);
-        for (const string& kernel : kernelNames())
-            testKernel(platform, kernel);
-        testParameterDerivatives(platform);
-    }
+static void runTests(const string& platform) {
+    test2DModel(platform);
+    testTwoType(platform, false, false);
+    testTwoType(platform, true, false);
+    testTwoType(platform, false, true);
+    testTwoType(platform, true, true);
+    testTabulated(platform);
+    for (const string& kernel : kernelNames())
+        testKernel(platform, kernel);
+    testParameterDerivatives(platform);
 }
 
-DENSITY_TEST_MAIN(runTests)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

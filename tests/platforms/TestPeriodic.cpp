@@ -257,13 +257,11 @@ static void testHexagonalLattice(const string& platform) {
     }
 }
 
-static void runTests() {
-    for (const string& platform : DensityTest::testPlatforms()) {
-        testBoxes(platform);
-        testWrapping(platform);
-        testHexagonalLattice(platform);
-        cout << "platform " << platform << ": ok" << endl;
-    }
+static void runTests(const string& platform) {
+    testBoxes(platform);
+    testWrapping(platform);
+    testHexagonalLattice(platform);
+    cout << "platform " << platform << ": ok" << endl;
 }
 
-DENSITY_TEST_MAIN(runTests)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

@@ -345,13 +345,11 @@ static void testForceGroups(const string& platformName) {
     ASSERT(largest > 1e-3);
 }
 
-static void runTests() {
-    for (const string& platform : DensityTest::testPlatforms()) {
-        testGlobalParameters(platform);
-        testSelfDensity(platform);
-        testUpdateParameters(platform);
-        testForceGroups(platform);
-    }
+static void runTests(const string& platform) {
+    testGlobalParameters(platform);
+    testSelfDensity(platform);
+    testUpdateParameters(platform);
+    testForceGroups(platform);
 }
 
-DENSITY_TEST_MAIN(runTests)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

@@ -270,11 +270,11 @@ static void testKernelArguments(const string& platformName) {
     "monaghan3d(r,0) in the pair function" + where);
 }
 
-static void testArguments() {
-    // These need no Context: the force rejects them itself (now or when a Context is made).
-    auto contextOf = [](System& system) {
+static void testArguments(const string& platformName) {
+    // The force rejects these itself (now or when a Context is made).
+    auto contextOf = [&](System& system) {
         VerletIntegrator integrator(0.001);
-        Context context(system, integrator, Platform::getPlatformByName("Reference"));
+        Context context(system, integrator, Platform::getPlatformByName(platformName));
     };
     expectError([&]() {
         System system;
@@ -318,14 +318,12 @@ static void testArguments() {
     }, {{"index", "range"}, {"5"}}, "particle index out of range");
 }
 
-static void runTests() {
-    testArguments();
-    for (const string& platform : DensityTest::testPlatforms()) {
-        testExpressions(platform);
-        testTypes(platform);
-        testGeometry(platform);
-        testKernelArguments(platform);
-    }
+static void runTests(const string& platform) {
+    testArguments(platform);
+    testExpressions(platform);
+    testTypes(platform);
+    testGeometry(platform);
+    testKernelArguments(platform);
 }
 
-DENSITY_TEST_MAIN(runTests)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

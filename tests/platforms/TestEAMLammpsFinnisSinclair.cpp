@@ -11,7 +11,7 @@ using namespace EAMTest;
 
 namespace {
 
-void run() {
+void runTests(const string& platform) {
     const string alfeFile = potentialPath("AlFe_mm.eam.fs");
     const string feFile = potentialPath("Fe_mm.eam.fs");
     EAMPotential alfe(alfeFile);
@@ -87,9 +87,9 @@ void run() {
 
     vector<Result> lammps = runLammps(jobs);
     for (int k = 0; k < (int) jobs.size(); k++)
-        assertParity(names[k], lammps[k], runOpenMM(jobs[k].configuration, *potentials[k], typeElements[k]));
+        assertParity(platform, names[k], lammps[k], runOpenMM(platform, jobs[k].configuration, *potentials[k], typeElements[k]));
 }
 
 } // namespace
 
-DENSITY_TEST_MAIN(run)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

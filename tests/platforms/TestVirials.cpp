@@ -320,16 +320,14 @@ void testPeriodic(const string& platform, bool triclinic) {
     cout << what << ": trace W = " << trace << ", -dE/ds = " << -dEds << ", worst relative difference " << worst << endl;
 }
 
-void runAll() {
-    for (const string& platform : DensityTest::testPlatforms()) {
-        testPair(platform);
-        testCluster(platform, CustomDensityForce::NoCutoff);
-        testCluster(platform, CustomDensityForce::CutoffNonPeriodic);
-        testPeriodic(platform, false);
-        testPeriodic(platform, true);
-    }
+static void runTests(const string& platform) {
+    testPair(platform);
+    testCluster(platform, CustomDensityForce::NoCutoff);
+    testCluster(platform, CustomDensityForce::CutoffNonPeriodic);
+    testPeriodic(platform, false);
+    testPeriodic(platform, true);
 }
 
 } // namespace
 
-DENSITY_TEST_MAIN(runAll)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

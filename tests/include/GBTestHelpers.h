@@ -8,6 +8,7 @@
  * and forces, the shared test models, and assertion helpers that report numbers. */
 
 #include "CustomDensityForce.h"
+#include "DensityTestTolerances.h"
 #include "DensityTestUtilities.h"
 #include "openmm/Context.h"
 #include "openmm/OpenMMException.h"
@@ -27,6 +28,10 @@
 #include <vector>
 
 namespace GBTest {
+
+// The platforms' tolerances (DensityTestTolerances.h), by their short names here too.
+using DensityTest::Tolerances;
+using DensityTest::tolerances;
 
 using OpenMM::Vec3;
 
@@ -517,26 +522,6 @@ inline EnergyForces evaluate(OpenMM::Context& context, int groups = -1) {
 inline double energyAt(OpenMM::Context& context, const std::vector<Vec3>& positions) {
     context.setPositions(positions);
     return context.getState(OpenMM::State::Energy).getPotentialEnergy();
-}
-
-/* ---------------------------------------------------------------------------------------
- * Tolerances of comparisons against independent computations.  The Reference kernel evaluates
- * every function exactly in double precision: 1e-12 relative energy (and density), 1e-10 of
- * max |F| for forces.  Other platforms may read f and phi from interpolation tables (the CPU
- * kernel's are built to 1e-10 of the functions' local magnitude; measured here: energies within
- * 1e-12, forces within 1.3e-10 of max |F|), so they get 1e-11 / 1e-9 -- still many orders of
- * magnitude below what a wrong term, image or weight produces (1e-7 and more).
- * Comparisons of a platform with itself (symmetries, wrapping) stay strict everywhere.
- * --------------------------------------------------------------------------------------- */
-struct Tolerances {
-    double energy;   // relative energy and densities
-    double force;    // relative to max |F|
-};
-
-inline Tolerances tolerances(const std::string& platform) {
-    if (platform == "Reference")
-        return Tolerances{1e-12, 1e-10};
-    return Tolerances{1e-11, 1e-9};
 }
 
 /* ---------------------------------------------------------------------------------------

@@ -12,7 +12,7 @@ using namespace EAMTest;
 
 namespace {
 
-void run() {
+void runTests(const string& platform) {
     EAMPotential cu(potentialPath("Cu_u3.eam"));
     ASSERT_EQUAL(1, cu.getNumElements());
     ASSERT(cu.getElements()[0] == "Cu");
@@ -80,10 +80,10 @@ void run() {
 
     vector<Result> lammps = runLammps(jobs);
     for (int k = 0; k < (int) jobs.size(); k++)
-        assertParity(names[k], lammps[k], runOpenMM(jobs[k].configuration, *potentials[k], typeElements[k]));
+        assertParity(platform, names[k], lammps[k], runOpenMM(platform, jobs[k].configuration, *potentials[k], typeElements[k]));
 
     // OpenMM's natural splines of the same tables: close, yet not LAMMPS' numbers.
-    Result spline = runOpenMM(perturbed, cu, {"Cu"}, false);
+    Result spline = runOpenMM(platform, perturbed, cu, {"Cu"}, false);
     Differences d = compare(lammps[0], spline);
     std::cout << "Continuous1DFunction option vs LAMMPS: |dE|/|E|=" << d.energyRelative << " max|dF|=" << d.force
               << " eV/A" << std::endl;
@@ -94,4 +94,4 @@ void run() {
 
 } // namespace
 
-DENSITY_TEST_MAIN(run)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

@@ -19,7 +19,7 @@ struct CopperCrystal {
     VerletIntegrator integrator;
     std::unique_ptr<Context> context;
     Configuration unit;
-    CopperCrystal(const EAMPotential& cu, int cells, int vacancy = -1) : integrator(0.001) {
+    CopperCrystal(const string& platform, const EAMPotential& cu, int cells, int vacancy = -1) : integrator(0.001) {
         unit = crystal("fcc", 1.0, cells, cells, cells);
         if (vacancy >= 0)
             removeAtom(unit, vacancy);
@@ -27,7 +27,7 @@ struct CopperCrystal {
             system.addParticle(cu.getMass(0));
         system.setDefaultPeriodicBoxVectors(Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1));
         system.addForce(cu.createForce(vector<string>(unit.positions.size(), "Cu")));
-        context.reset(new Context(system, integrator, Platform::getPlatformByName("Reference")));
+        context.reset(new Context(system, integrator, Platform::getPlatformByName(platform)));
     }
     int size() const {
         return unit.positions.size();
@@ -50,9 +50,9 @@ struct CopperCrystal {
     }
 };
 
-void run() {
+void runTests(const string& platform) {
     EAMPotential cu(potentialPath("Cu_u3.eam"));
-    CopperCrystal perfect(cu, 3);
+    CopperCrystal perfect(platform, cu, 3);
 
     // Golden-section search for the minimum of E(a)/N.
     const double g = (std::sqrt(5.0) - 1) / 2;
@@ -87,8 +87,8 @@ void run() {
     // Vacancy formation energy E_v = E(N-1 atoms) - (N-1)/N E(N atoms), 4x4x4 cells at 3.615.
     const double a = 3.615;
     const int cells = 4;
-    CopperCrystal bulk(cu, cells);
-    CopperCrystal defect(cu, cells, 0);
+    CopperCrystal bulk(platform, cu, cells);
+    CopperCrystal defect(platform, cu, cells, 0);
     int n = bulk.size();
     double eBulk = bulk.energy(a);
     double eDefect = defect.energy(a);
@@ -118,4 +118,4 @@ void run() {
 
 } // namespace
 
-DENSITY_TEST_MAIN(run)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

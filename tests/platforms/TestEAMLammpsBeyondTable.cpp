@@ -12,7 +12,7 @@ using namespace EAMTest;
 namespace {
 
 /** Some densities above rho_max and some below, the overflows counted, and LAMMPS' numbers. */
-void checkPastRhoMax(const string& name, const Result& lammps, const Result& ours, double rhomax) {
+void checkPastRhoMax(const string& platform, const string& name, const Result& lammps, const Result& ours, double rhomax) {
     int above = 0;
     for (double rho : ours.densities)
         above += rho > rhomax;
@@ -20,10 +20,10 @@ void checkPastRhoMax(const string& name, const Result& lammps, const Result& our
               << "; out-of-range evaluations counted: " << ours.outOfRange << std::endl;
     ASSERT(above > 10 && above < (int) ours.densities.size() - 10);
     ASSERT(ours.outOfRange >= above);
-    assertParity(name + " compressed past rho_max", lammps, ours);
+    assertParity(platform, name + " compressed past rho_max", lammps, ours);
 }
 
-void run() {
+void runTests(const string& platform) {
     EAMPotential cu(potentialPath("Cu_u3.eam"));
     EAMPotential cuni(potentialPath("CuNi.eam.alloy"));
     double rhomaxCu = cu.getTables({0}).rhomax;
@@ -41,15 +41,15 @@ void run() {
     jobs.push_back(LammpsJob{alloy, "eam/alloy", {"* * " + potentialPath("CuNi.eam.alloy") + " Ni Cu"}, 2});
     vector<Result> lammps = runLammps(jobs);
 
-    checkPastRhoMax("Cu_u3", lammps[0], runOpenMM(squeezed, cu, {"Cu"}), rhomaxCu);
-    checkPastRhoMax("CuNi", lammps[1], runOpenMM(alloy, cuni, {"Ni", "Cu"}), rhomaxCuNi);
+    checkPastRhoMax(platform, "Cu_u3", lammps[0], runOpenMM(platform, squeezed, cu, {"Cu"}), rhomaxCu);
+    checkPastRhoMax(platform, "CuNi", lammps[1], runOpenMM(platform, alloy, cuni, {"Ni", "Cu"}), rhomaxCuNi);
 
     // An ordinary crystal stays inside every table.
     Configuration normal = crystal("fcc", 3.615, 3, 3, 3);
     displace(normal, 0.1, 54);
-    ASSERT_EQUAL(0, (int) runOpenMM(normal, cu, {"Cu"}).outOfRange);
+    ASSERT_EQUAL(0, (int) runOpenMM(platform, normal, cu, {"Cu"}).outOfRange);
 }
 
 } // namespace
 
-DENSITY_TEST_MAIN(run)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

@@ -8,6 +8,7 @@
  * binary is `lmp` on PATH, or the one named by OPENMM_DENSITY_LMP; potentials come from
  * /usr/share/lammps/potentials (Debian's lammps-data) or OPENMM_DENSITY_LAMMPS_POTENTIALS. */
 
+#include "DensityTestTolerances.h"
 #include "DensityTestUtilities.h"
 #include "CustomDensityForce.h"
 #include "EAMPotential.h"
@@ -277,15 +278,9 @@ inline std::vector<Result> runLammps(const std::vector<LammpsJob>& jobs) {
     return results;
 }
 
-/** The same configuration through EAMPotential and OpenMM (Reference unless platform given), in eV and Angstrom. */
-inline Result runOpenMM(const Configuration& c, const DensityPlugin::EAMPotential& potential,
-                        const std::vector<std::string>& typeElements, bool lammpsInterpolation = true,
-                        std::string platformName = "") {
-    // Reference by default; OPENMM_DENSITY_TEST_PLATFORM picks another (e.g. CPU).
-    if (platformName.empty()) {
-        const char* chosen = std::getenv("OPENMM_DENSITY_TEST_PLATFORM");
-        platformName = chosen != NULL ? chosen : "Reference";
-    }
+/** The same configuration through EAMPotential and OpenMM on a platform, in eV and Angstrom. */
+inline Result runOpenMM(const std::string& platformName, const Configuration& c, const DensityPlugin::EAMPotential& potential,
+                        const std::vector<std::string>& typeElements, bool lammpsInterpolation = true) {
     using namespace OpenMM;
     std::vector<std::string> elementOfAtom;
     for (int t : c.types)
@@ -337,9 +332,11 @@ inline Differences compare(const Result& a, const Result& b) {
     return d;
 }
 
-/** Compare, print and assert LAMMPS parity: energy 1e-10 relative, forces and per-atom
- * energies 1e-8 (eV/Angstrom, eV). */
-inline Differences assertParity(const std::string& what, const Result& lammps, const Result& openmm) {
+/** Compare, print and assert LAMMPS parity to the platform's tolerances (DensityTestTolerances.h:
+ * Reference and CPU energy 1e-10 relative, forces and per-atom energies 1e-8 eV/Angstrom, eV). */
+inline Differences assertParity(const std::string& platformName, const std::string& what, const Result& lammps,
+                                const Result& openmm) {
+    const DensityTest::Tolerances tol = DensityTest::tolerances(platformName);
     if (lammps.forces.size() != openmm.forces.size())
         throw OpenMM::OpenMMException(what + ": different numbers of atoms");
     Differences d = compare(lammps, openmm);
@@ -347,15 +344,15 @@ inline Differences assertParity(const std::string& what, const Result& lammps, c
               << " eV  E_openmm=" << format17(openmm.energy) << " eV  |dE|/|E|=" << d.energyRelative
               << "  max|dF|=" << d.force << " eV/A (largest |F| " << d.largestForce << ")  max|dE_i|=" << d.atomEnergy
               << " eV" << std::endl;
-    if (!(d.energyRelative <= 1e-10))
+    if (!(d.energyRelative <= tol.lammpsEnergy))
         throw OpenMM::OpenMMException(what + ": total energy differs from LAMMPS' by " + format17(d.energyRelative) +
-                                      " relative (tolerance 1e-10)");
-    if (!(d.force <= 1e-8))
+                                      " relative (tolerance " + format17(tol.lammpsEnergy) + ")");
+    if (!(d.force <= tol.lammpsForce))
         throw OpenMM::OpenMMException(what + ": a force component differs from LAMMPS' by " + format17(d.force) +
-                                      " eV/Angstrom (tolerance 1e-8)");
-    if (!(d.atomEnergy <= 1e-8))
+                                      " eV/Angstrom (tolerance " + format17(tol.lammpsForce) + ")");
+    if (!(d.atomEnergy <= tol.lammpsForce))
         throw OpenMM::OpenMMException(what + ": a per-atom energy differs from LAMMPS' by " + format17(d.atomEnergy) +
-                                      " eV (tolerance 1e-8)");
+                                      " eV (tolerance " + format17(tol.lammpsForce) + ")");
     // The comparison must be able to fail: forces of a perturbed crystal are far from zero.
     if (!(d.largestForce > 0.1))
         throw OpenMM::OpenMMException(what + ": the configuration has no appreciable forces; the test would not see errors");

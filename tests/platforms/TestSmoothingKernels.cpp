@@ -250,14 +250,13 @@ static void testKernelsInExpressions(const string& platformName) {
     }
 }
 
-static void runTests() {
+static void runTests(const string& platform) {
     testNames();
     const double hs[] = {1.0, 2.7};
     for (const char* name : KERNEL_NAMES)
         for (double h : hs)
             testKernel(name, h);
-    for (const string& platform : DensityTest::testPlatforms())
-        testKernelsInExpressions(platform);
+    testKernelsInExpressions(platform);
 }
 
-DENSITY_TEST_MAIN(runTests)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

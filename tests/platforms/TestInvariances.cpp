@@ -19,8 +19,6 @@ using namespace GBTest;
 using namespace OpenMM;
 using namespace std;
 
-static const double ENERGY_TOL = 1e-11;
-static const double FORCE_TOL = 1e-9;
 
 struct Cluster {
     vector<Vec3> positions;
@@ -83,7 +81,7 @@ static Observation observe(const Cluster& c, CustomDensityForce::NonbondedMethod
     return Observer(c, method, includeSelf, platform, box).at(c.positions, virials);
 }
 
-static void checkVirials(const vector<vector<double> >& got, const vector<vector<double> >& expected, const string& what) {
+static void checkVirials(const vector<vector<double> >& got, const vector<vector<double> >& expected, double tol, const string& what) {
     if (got.size() != expected.size())
         fail(what + ": number of virials " + to_string(got.size()) + ", expected " + to_string(expected.size()));
     double scale = 0;
@@ -97,7 +95,7 @@ static void checkVirials(const vector<vector<double> >& got, const vector<vector
         fail(what + ": all virials are zero");
     for (size_t i = 0; i < got.size(); i++)
         for (int k = 0; k < 6; k++)
-            if (!(fabs(got[i][k] - expected[i][k]) <= FORCE_TOL * scale))
+            if (!(fabs(got[i][k] - expected[i][k]) <= tol * scale))
                 fail(what + ": virial of particle " + to_string(i) + " component " + to_string(k) + " expected " +
                      number(expected[i][k]) + ", got " + number(got[i][k]));
 }
@@ -136,9 +134,9 @@ static void testTranslation(const string& platform, CustomDensityForce::Nonbonde
             Observation o = fresh ? observe(moved, method, true, platform, false) : observer.at(moved.positions, false);
             string w = what + " by (" + number(shift[0]) + ", " + number(shift[1]) + ", " + number(shift[2]) + ")" +
                        (fresh ? ", new Context" : "");
-            checkRelative(o.energy, base.energy, ENERGY_TOL, w + ": energy");
-            checkForces(o.forces, base.forces, FORCE_TOL, w + ": forces");
-            checkVector(o.densities, base.densities, ENERGY_TOL, w + ": densities");
+            checkRelative(o.energy, base.energy, tolerances(platform).invarianceEnergy, w + ": energy");
+            checkForces(o.forces, base.forces, tolerances(platform).invarianceForce, w + ": forces");
+            checkVector(o.densities, base.densities, tolerances(platform).invarianceEnergy, w + ": densities");
         }
     }
 }
@@ -160,16 +158,16 @@ static void testRotation(const string& platform, CustomDensityForce::NonbondedMe
         bool fresh = (trial == 2);
         Observation o = fresh ? observe(turned, method, includeSelf, platform, true) : observer.at(turned.positions, true);
         string w = what + ", trial " + to_string(trial) + (fresh ? ", new Context" : "");
-        checkRelative(o.energy, base.energy, ENERGY_TOL, w + ": energy");
+        checkRelative(o.energy, base.energy, tolerances(platform).invarianceEnergy, w + ": energy");
         vector<Vec3> expectedForces(base.forces.size());
         vector<vector<double> > expectedVirials(base.forces.size());
         for (size_t i = 0; i < base.forces.size(); i++) {
             expectedForces[i] = R * base.forces[i];
             expectedVirials[i] = rotateTensor(R, base.virials[i]);
         }
-        checkForces(o.forces, expectedForces, FORCE_TOL, w + ": forces");
-        checkVector(o.densities, base.densities, ENERGY_TOL, w + ": densities");
-        checkVirials(o.virials, expectedVirials, w + ": virials");
+        checkForces(o.forces, expectedForces, tolerances(platform).invarianceForce, w + ": forces");
+        checkVector(o.densities, base.densities, tolerances(platform).invarianceEnergy, w + ": densities");
+        checkVirials(o.virials, expectedVirials, tolerances(platform).invarianceForce, w + ": virials");
         // the rotation is not trivial: forces did change
         double change = 0;
         for (size_t i = 0; i < base.forces.size(); i++)
@@ -216,7 +214,7 @@ static void testPermutation(const string& platform, CustomDensityForce::Nonbonde
     }
     checkForces(o.forces, expectedForces, 1e-10, what + ": forces");
     checkVector(o.densities, expectedDensities, 1e-12, what + ": densities");
-    checkVirials(o.virials, expectedVirials, what + ": virials");
+    checkVirials(o.virials, expectedVirials, tolerances(platform).invarianceForce, what + ": virials");
 }
 
 /* ---------------------------------------------------------------- periodic translation */
@@ -235,26 +233,24 @@ static void testPeriodicTranslation(const string& platform) {
         for (Vec3& x : moved.positions)
             x += shift;
         Observation o = observer.at(moved.positions, false);
-        checkRelative(o.energy, base.energy, ENERGY_TOL, what + ": energy");
-        checkForces(o.forces, base.forces, FORCE_TOL, what + ": forces");
-        checkVector(o.densities, base.densities, ENERGY_TOL, what + ": densities");
+        checkRelative(o.energy, base.energy, tolerances(platform).invarianceEnergy, what + ": energy");
+        checkForces(o.forces, base.forces, tolerances(platform).invarianceForce, what + ": forces");
+        checkVector(o.densities, base.densities, tolerances(platform).invarianceEnergy, what + ": densities");
     }
 }
 
-static void runTests() {
-    for (const string& platform : DensityTest::testPlatforms()) {
-        for (auto method : {CustomDensityForce::CutoffNonPeriodic, CustomDensityForce::NoCutoff}) {
-            testTranslation(platform, method);
-            testRotation(platform, method, true);
-            testPermutation(platform, method, NULL);
-        }
-        testRotation(platform, CustomDensityForce::CutoffNonPeriodic, false);
-        testTranslation(platform, CustomDensityForce::CutoffNonPeriodic, true);
-        Vec3 box[3] = {Vec3(3.6, 0, 0), Vec3(0, 3.8, 0), Vec3(0, 0, 3.7)};
-        testPermutation(platform, CustomDensityForce::CutoffPeriodic, box);
-        testPeriodicTranslation(platform);
-        cout << "platform " << platform << ": ok" << endl;
+static void runTests(const string& platform) {
+    for (auto method : {CustomDensityForce::CutoffNonPeriodic, CustomDensityForce::NoCutoff}) {
+        testTranslation(platform, method);
+        testRotation(platform, method, true);
+        testPermutation(platform, method, NULL);
     }
+    testRotation(platform, CustomDensityForce::CutoffNonPeriodic, false);
+    testTranslation(platform, CustomDensityForce::CutoffNonPeriodic, true);
+    Vec3 box[3] = {Vec3(3.6, 0, 0), Vec3(0, 3.8, 0), Vec3(0, 0, 3.7)};
+    testPermutation(platform, CustomDensityForce::CutoffPeriodic, box);
+    testPeriodicTranslation(platform);
+    cout << "platform " << platform << ": ok" << endl;
 }
 
-DENSITY_TEST_MAIN(runTests)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

@@ -94,11 +94,10 @@ static void testEnergies(const string& platform, bool periodic, bool self) {
     ASSERT(fabs(sum) > 1.0);
 }
 
-static void runTests() {
-    for (const string& platform : DensityTest::testPlatforms())
-        for (bool periodic : {false, true})
-            for (bool self : {false, true})
-                testEnergies(platform, periodic, self);
+static void runTests(const string& platform) {
+    for (bool periodic : {false, true})
+        for (bool self : {false, true})
+            testEnergies(platform, periodic, self);
 }
 
-DENSITY_TEST_MAIN(runTests)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

@@ -197,11 +197,9 @@ static void testDensitiesFollowPositions(const string& platformName) {
     }
 }
 
-static void runTests() {
-    for (const string& platform : DensityTest::testPlatforms()) {
-        testDensities(platform);
-        testDensitiesFollowPositions(platform);
-    }
+static void runTests(const string& platform) {
+    testDensities(platform);
+    testDensitiesFollowPositions(platform);
 }
 
-DENSITY_TEST_MAIN(runTests)
+DENSITY_PLATFORM_TEST_MAIN(runTests)
