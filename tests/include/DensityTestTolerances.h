@@ -16,19 +16,32 @@
 namespace DensityTest {
 
 struct Tolerances {
-    /** Energies and densities against an independent computation (hand sums, OpenMM's
-     * CustomGBForce on Reference), relative. */
+    /** Energies and densities against an independent computation of many terms (OpenMM's
+     * CustomGBForce on Reference, a numpy sum), relative. */
     double energy;
-    /** Forces against an independent computation, relative to the largest component. */
+    /** Forces against such a computation, relative to the largest component. */
     double force;
+    /** Energies, densities and parameter derivatives against a sum written out in the test
+     * (few terms), relative; handForce: forces the same way, of the largest component. */
+    double handEnergy, handForce;
+    /** One particle's energy against a sum written out in the test, absolute (kJ/mol). */
+    double handParticleEnergy;
+    /** The difference of two energies against its expected value, relative to it. */
+    double energyDifference;
+    /** The same platform computing the same numbers in another order or a second way (a
+     * parameter restored, an updated against a fresh Context, permuted or wrapped particles,
+     * per-particle energies summed): energies and densities relative, forces and virials of
+     * the largest component. */
+    double sameEnergy, sameForce;
+    /** The same platform after a translation or rotation of the particles: energies and
+     * densities relative, forces and virials of the largest component. */
+    double invarianceEnergy, invarianceForce;
     /** Forces against central finite differences of the platform's own energy, relative to the
-     * largest component (the stencils' error is ~1e-12 of max |F| in double precision). */
-    double finiteDifference;
+     * largest component; virialFiniteDifference: the virial against the energy's derivative
+     * in a strain (fourth-order stencil). */
+    double finiteDifference, virialFiniteDifference;
     /** |sum_i F_i| relative to max |F| (Newton's third law in every pair term). */
     double netForce;
-    /** The same platform after a translation, rotation or permutation of the particles:
-     * energies and densities relative, forces and virials of the largest component. */
-    double invarianceEnergy, invarianceForce;
     /** Total momentum change over a run (the summed forces' round-off, times steps). */
     double momentum;
     /** Against LAMMPS (Debian's lmp) on the same configuration: total energy relative,
@@ -46,33 +59,57 @@ inline std::string precisionOf(const std::string& platformName) {
 }
 
 inline Tolerances tolerances(const std::string& platformName) {
+    Tolerances t;
     // Reference evaluates every function exactly in double precision: round-off only.
-    //   energy 1e-12, force 1e-10 of max |F|: sums of 1e2..1e4 terms of similar size.
-    //   finiteDifference 1e-6: the C1 kernels (quartic*) need the second-order stencil with a
-    //   1e-6 nm step, whose round-off (1e-16 E / 1e-6) is ~1e-9 of max |F|; 1e-6 leaves room
-    //   for curvature of the C1 pieces within the stencil.
-    //   invariance 1e-11 / 1e-9: a rotation or translation changes every pair's rounding.
-    //   LAMMPS 1e-10 relative energy, 1e-8 eV/Angstrom: LAMMPS' own double round-off in its
-    //   spline coefficients (we evaluate the same splines).
+    t.energy = 1e-12;              // sums of 1e2..1e4 terms of similar size
+    t.force = 1e-10;               // each force a sum of pair terms that cancel to ~1e-2 of them
+    t.handEnergy = 1e-10;          // the hand sums' own rounding and a few cancellations
+    t.handForce = 1e-10;
+    t.handParticleEnergy = 1e-11;
+    t.energyDifference = 1e-9;     // a difference of energies loses a digit or two
+    t.sameEnergy = 1e-12;          // only the order of a sum changes
+    t.sameForce = 1e-10;
+    t.invarianceEnergy = 1e-11;    // a rotation or translation changes every pair's rounding
+    t.invarianceForce = 1e-9;
+    // The C1 kernels (quartic*) need the second-order stencil with a 1e-6 nm step, whose
+    // round-off (1e-16 E / 1e-6) is ~1e-9 of max |F|; 1e-6 leaves room for the curvature of
+    // the C1 pieces within the stencil.
+    t.finiteDifference = 1e-6;
+    t.virialFiniteDifference = 1e-7;  // fourth-order stencil, step 1e-4: ~1e-9 truncation
+    t.netForce = 1e-10;
+    t.momentum = 1e-10;
+    // LAMMPS' own double round-off in its spline coefficients (we evaluate the same splines).
+    t.lammpsEnergy = 1e-10;
+    t.lammpsForce = 1e-8;
     if (platformName == "Reference")
-        return Tolerances{1e-12, 1e-10, 1e-6, 1e-10, 1e-11, 1e-9, 1e-10, 1e-10, 1e-8};
+        return t;
     std::string precision = precisionOf(platformName);
-    // The CPU kernel (double) may read f and phi from interpolation tables built to 1e-10 of
-    // the functions' local magnitude (measured: energies within 1e-12, forces within 1.3e-10
-    // of max |F| of Reference): 1e-11 / 1e-9, still orders of magnitude below what a wrong
-    // term, image or weight gives (1e-7 and more).  The rest as Reference: the tables keep
-    // the kernel's forces the exact gradient of its energy to round-off.
-    // GPU platforms in double precision: as the CPU kernel.
-    if (precision == "double")
-        return Tolerances{1e-11, 1e-9, 1e-6, 1e-10, 1e-11, 1e-9, 1e-10, 1e-10, 1e-8};
-    // Single and mixed precision (GPU): forces in float, energies accumulated in double (mixed)
-    // or float (single).  Starting values as OpenMM's own single-precision tests use them
-    // (1e-5 energy, 1e-4..1e-3 forces); the GPU kernel's tests state what they measure.
-    if (precision == "mixed")
-        return Tolerances{1e-5, 1e-4, 1e-3, 1e-5, 1e-5, 1e-4, 1e-5, 1e-5, 1e-4};
-    if (precision == "single")
-        return Tolerances{1e-5, 1e-3, 1e-3, 1e-5, 1e-5, 1e-3, 1e-5, 1e-5, 1e-3};
-    throw OpenMM::OpenMMException("tolerances: unknown precision '" + precision + "' of platform " + platformName);
+    if (precision == "double") {
+        // The CPU kernel may read f and phi from interpolation tables built to 1e-10 of the
+        // functions' local magnitude (measured: energies within 1e-12, forces within 1.3e-10 of
+        // max |F| of Reference): 1e-11 / 1e-9 against many-term computations, still orders of
+        // magnitude below what a wrong term, image or weight gives (1e-7 and more).  The rest as
+        // Reference: the tables keep its forces the exact gradient of its energy to round-off.
+        // GPU platforms in double precision: as the CPU kernel.
+        t.energy = 1e-11;
+        t.force = 1e-9;
+        return t;
+    }
+    // Single and mixed precision (GPU): positions and forces in float, energies accumulated in
+    // double (mixed) or float (single).  Starting values as OpenMM's own single-precision tests
+    // use them (1e-5 relative energies, 1e-4..1e-3 forces); the GPU kernel's tests state what
+    // they measure.  Finite differences of a float energy need steps of ~1e-3 nm.
+    if (precision != "mixed" && precision != "single")
+        throw OpenMM::OpenMMException("tolerances: unknown precision '" + precision + "' of platform " + platformName);
+    double forceTol = precision == "mixed" ? 1e-4 : 1e-3;
+    t.energy = t.handEnergy = t.sameEnergy = t.invarianceEnergy = t.lammpsEnergy = 1e-5;
+    t.handParticleEnergy = 1e-4;
+    t.energyDifference = 1e-4;
+    t.force = t.handForce = t.sameForce = t.invarianceForce = t.netForce = forceTol;
+    t.finiteDifference = t.virialFiniteDifference = 1e-3;
+    t.momentum = 1e-4;
+    t.lammpsForce = 1e-4;
+    return t;
 }
 
 } // namespace DensityTest

@@ -3,6 +3,7 @@
 
 /* Shared helpers of the C++ tests: plugin loading, assertions, the main() of a test. */
 
+#include "DensityTestTolerances.h"
 #include "openmm/OpenMMException.h"
 #include "openmm/Platform.h"
 #include "openmm/internal/AssertionUtilities.h"

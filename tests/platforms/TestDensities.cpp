@@ -145,7 +145,7 @@ static void checkCase(const string& platformName, const Case& c) {
     stringstream where;
     where << platformName << ", method " << c.method << ", self " << c.self << ", functions " << c.set;
     for (int i = 0; i < n; i++) {
-        if (!(fabs(expected[i] - densities[i]) <= 1e-10 * max(1.0, fabs(expected[i])))) {
+        if (!(fabs(expected[i] - densities[i]) <= DensityTest::tolerances(platformName).handEnergy * max(1.0, fabs(expected[i])))) {
             stringstream message;
             message.precision(15);
             message << "density of particle " << i << " (type " << types[i] << ") for " << where.str() << ": expected "
@@ -155,7 +155,7 @@ static void checkCase(const string& platformName, const Case& c) {
     }
     // The energy is the embedding function of those densities.
     double energy = context.getState(State::Energy).getPotentialEnergy();
-    if (!(fabs(expectedEnergy - energy) <= 1e-10 * max(1.0, fabs(expectedEnergy)))) {
+    if (!(fabs(expectedEnergy - energy) <= DensityTest::tolerances(platformName).handEnergy * max(1.0, fabs(expectedEnergy)))) {
         stringstream message;
         message.precision(15);
         message << "energy for " << where.str() << ": expected " << expectedEnergy << ", found " << energy;
@@ -192,8 +192,8 @@ static void testDensitiesFollowPositions(const string& platformName) {
     for (double r : distances) {
         context.setPositions({Vec3(0, 0, 0), Vec3(0, r, 0)});
         vector<double> rho = force->getDensities(context);
-        ASSERT_EQUAL_TOL(2.0 * lucy3d(r, 2.0), rho[0], 1e-12);  // weight of particle 1 is 2
-        ASSERT_EQUAL_TOL(1.0 * lucy3d(r, 2.0), rho[1], 1e-12);
+        ASSERT_EQUAL_TOL(2.0 * lucy3d(r, 2.0), rho[0], DensityTest::tolerances(platformName).sameEnergy);  // weight of particle 1 is 2
+        ASSERT_EQUAL_TOL(1.0 * lucy3d(r, 2.0), rho[1], DensityTest::tolerances(platformName).sameEnergy);
     }
 }
 

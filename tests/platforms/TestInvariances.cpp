@@ -203,7 +203,7 @@ static void testPermutation(const string& platform, CustomDensityForce::Nonbonde
         p.m[k] = c.m[perm[k]];
     }
     Observation o = observe(p, method, false, platform, true, box);
-    checkRelative(o.energy, base.energy, 1e-12, what + ": energy");
+    checkRelative(o.energy, base.energy, tolerances(platform).sameEnergy, what + ": energy");
     vector<Vec3> expectedForces(n);
     vector<double> expectedDensities(n);
     vector<vector<double> > expectedVirials(n);
@@ -212,8 +212,8 @@ static void testPermutation(const string& platform, CustomDensityForce::Nonbonde
         expectedDensities[k] = base.densities[perm[k]];
         expectedVirials[k] = base.virials[perm[k]];
     }
-    checkForces(o.forces, expectedForces, 1e-10, what + ": forces");
-    checkVector(o.densities, expectedDensities, 1e-12, what + ": densities");
+    checkForces(o.forces, expectedForces, tolerances(platform).sameForce, what + ": forces");
+    checkVector(o.densities, expectedDensities, tolerances(platform).sameEnergy, what + ": densities");
     checkVirials(o.virials, expectedVirials, tolerances(platform).invarianceForce, what + ": virials");
 }
 

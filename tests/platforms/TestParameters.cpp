@@ -137,40 +137,40 @@ static void testGlobalParameters(const string& platformName) {
     };
     string where = " (" + platformName + ")";
     double e0 = energyOf(context);
-    checkRelative(hand(A, rho0, h, B, s), e0, 1e-10, "energy at the default parameters" + where);
+    checkRelative(hand(A, rho0, h, B, s), e0, DensityTest::tolerances(platformName).handEnergy, "energy at the default parameters" + where);
 
     // The energy is linear in A, and each change of A gives the recomputed energy.
     context.setParameter("A", 2.5 * A);
     double e1 = energyOf(context);
-    checkRelative(hand(2.5 * A, rho0, h, B, s), e1, 1e-10, "energy after A -> 2.5 A" + where);
+    checkRelative(hand(2.5 * A, rho0, h, B, s), e1, DensityTest::tolerances(platformName).handEnergy, "energy after A -> 2.5 A" + where);
     context.setParameter("A", 4.0 * A);
     double e2 = energyOf(context);
-    checkRelative((e1 - e0) * (4.0 - 1.0) / (2.5 - 1.0), e2 - e0, 1e-9, "linearity in A" + where);
+    checkRelative((e1 - e0) * (4.0 - 1.0) / (2.5 - 1.0), e2 - e0, DensityTest::tolerances(platformName).energyDifference, "linearity in A" + where);
     ASSERT_EQUAL_TOL(4.0 * A, context.getParameter("A"), 0);
     context.setParameter("A", A);
-    checkRelative(e0, energyOf(context), 1e-12, "energy after restoring A" + where);
+    checkRelative(e0, energyOf(context), DensityTest::tolerances(platformName).sameEnergy, "energy after restoring A" + where);
 
     // Changing h (inside the kernel) and rho0.
     context.setParameter("h", 1.9);
-    checkRelative(hand(A, rho0, 1.9, B, s), energyOf(context), 1e-10, "energy after h -> 1.9" + where);
+    checkRelative(hand(A, rho0, 1.9, B, s), energyOf(context), DensityTest::tolerances(platformName).handEnergy, "energy after h -> 1.9" + where);
     context.setParameter("rho0", 0.45);
-    checkRelative(hand(A, 0.45, 1.9, B, s), energyOf(context), 1e-10, "energy after rho0 -> 0.45" + where);
+    checkRelative(hand(A, 0.45, 1.9, B, s), energyOf(context), DensityTest::tolerances(platformName).handEnergy, "energy after rho0 -> 0.45" + where);
     context.setParameter("h", h);
     context.setParameter("rho0", rho0);
 
     // Energy parameter derivatives: analytic where it is simple, finite differences otherwise.
     State state = context.getState(State::ParameterDerivatives | State::Energy);
-    checkRelative(e0, state.getPotentialEnergy(), 1e-12, "energy with the derivatives" + where);
+    checkRelative(e0, state.getPotentialEnergy(), DensityTest::tolerances(platformName).sameEnergy, "energy with the derivatives" + where);
     map<string, double> derivs = state.getEnergyParameterDerivatives();
     ASSERT(derivs.count("A") == 1 && derivs.count("h") == 1 && derivs.count("B") == 1 && derivs.count("s") == 1);
     double embeddingOverA = hand(1.0, rho0, h, 0.0, s);  // sum (rho - rho0)^2
     double pairOverB = hand(0.0, rho0, h, 1.0, s);       // sum exp(-r/s)
-    checkRelative(embeddingOverA, derivs["A"], 1e-10, "dE/dA" + where);
-    checkRelative(pairOverB, derivs["B"], 1e-10, "dE/dB" + where);
+    checkRelative(embeddingOverA, derivs["A"], DensityTest::tolerances(platformName).handEnergy, "dE/dA" + where);
+    checkRelative(pairOverB, derivs["B"], DensityTest::tolerances(platformName).handEnergy, "dE/dB" + where);
     double fdH = finiteDifference(context, "h", h);
     double fdS = finiteDifference(context, "s", s);
-    checkRelative(fdH, derivs["h"], 1e-6, "dE/dh (h inside lucy3d)" + where);
-    checkRelative(fdS, derivs["s"], 1e-6, "dE/ds (s in the pair function)" + where);
+    checkRelative(fdH, derivs["h"], DensityTest::tolerances(platformName).finiteDifference, "dE/dh (h inside lucy3d)" + where);
+    checkRelative(fdS, derivs["s"], DensityTest::tolerances(platformName).finiteDifference, "dE/ds (s in the pair function)" + where);
     // The finite differences themselves agree with the hand energy's.
     double d = 1e-4 * h;
     checkRelative((hand(A, rho0, h + d, B, s) - hand(A, rho0, h - d, B, s)) / (2 * d), fdH, 1e-6, "hand dE/dh" + where);
@@ -178,7 +178,7 @@ static void testGlobalParameters(const string& platformName) {
     // A parameter with no requested derivative: the requested ones are unchanged by it.
     context.setParameter("rho0", 0.5);
     map<string, double> derivs2 = context.getState(State::ParameterDerivatives).getEnergyParameterDerivatives();
-    checkRelative(hand(1.0, 0.5, h, 0.0, s), derivs2["A"], 1e-10, "dE/dA at rho0 = 0.5" + where);
+    checkRelative(hand(1.0, 0.5, h, 0.0, s), derivs2["A"], DensityTest::tolerances(platformName).handEnergy, "dE/dA at rho0 = 0.5" + where);
     context.setParameter("rho0", rho0);
 }
 
@@ -217,7 +217,7 @@ static void testSelfDensity(const string& platformName) {
                     rho += weights[j] * wendland3d(sqrt((pos[i] - pos[j]).dot(pos[i] - pos[j])), h);
             expected += weights[i] * (rho - 1) * (rho - 1);
         }
-        checkRelative(expected, energies[self], 1e-10, string(self ? "with" : "without") + " the self density (" + platformName + ")");
+        checkRelative(expected, energies[self], DensityTest::tolerances(platformName).handEnergy, string(self ? "with" : "without") + " the self density (" + platformName + ")");
     }
     ASSERT(fabs(energies[0] - energies[1]) > 0.01 * fabs(energies[1]));
 }
@@ -265,7 +265,7 @@ static void testUpdateParameters(const string& platformName) {
     context.setPositions(pos);
     string where = " (" + platformName + ")";
     double before = energyOf(context);
-    checkRelative(hand(), before, 1e-10, "energy with two types" + where);
+    checkRelative(hand(), before, DensityTest::tolerances(platformName).handEnergy, "energy with two types" + where);
 
     // Change some types and weights, copy them to the Context.
     for (int i = 0; i < n; i += 3) {
@@ -279,23 +279,23 @@ static void testUpdateParameters(const string& platformName) {
     ASSERT_EQUAL(types[3], t);
     ASSERT_EQUAL_TOL(weights[3], m, 0);
     // Not yet copied: the Context still has the old parameters.
-    checkRelative(before, energyOf(context), 1e-12, "energy before updateParametersInContext" + where);
+    checkRelative(before, energyOf(context), DensityTest::tolerances(platformName).sameEnergy, "energy before updateParametersInContext" + where);
     force->updateParametersInContext(context);
     double after = energyOf(context);
     ASSERT(fabs(after - before) > 1e-3 * fabs(before));
-    checkRelative(hand(), after, 1e-10, "energy after updateParametersInContext" + where);
+    checkRelative(hand(), after, DensityTest::tolerances(platformName).handEnergy, "energy after updateParametersInContext" + where);
     VerletIntegrator integrator2(0.001);
     Context fresh(system, integrator2, Platform::getPlatformByName(platformName));
     fresh.setPositions(pos);
     State freshState = fresh.getState(State::Energy | State::Forces);
     State updatedState = context.getState(State::Energy | State::Forces);
-    checkRelative(freshState.getPotentialEnergy(), updatedState.getPotentialEnergy(), 1e-12, "updated vs fresh Context" + where);
+    checkRelative(freshState.getPotentialEnergy(), updatedState.getPotentialEnergy(), DensityTest::tolerances(platformName).sameEnergy, "updated vs fresh Context" + where);
     for (int i = 0; i < n; i++)
         for (int k = 0; k < 3; k++)
-            ASSERT_EQUAL_TOL(freshState.getForces()[i][k], updatedState.getForces()[i][k], 1e-10);
+            ASSERT_EQUAL_TOL(freshState.getForces()[i][k], updatedState.getForces()[i][k], DensityTest::tolerances(platformName).sameForce);
     vector<double> rhoUpdated = force->getDensities(context), rhoFresh = force->getDensities(fresh);
     for (int i = 0; i < n; i++)
-        ASSERT_EQUAL_TOL(rhoFresh[i], rhoUpdated[i], 1e-12);
+        ASSERT_EQUAL_TOL(rhoFresh[i], rhoUpdated[i], DensityTest::tolerances(platformName).sameEnergy);
 }
 
 static void testForceGroups(const string& platformName) {
@@ -327,9 +327,9 @@ static void testForceGroups(const string& platformName) {
     double r01 = sqrt((pos[0] - pos[1]).dot(pos[0] - pos[1]));
     double expectedBond = 0.5 * 50.0 * (r01 - 0.1) * (r01 - 0.1);
     string where = " (" + platformName + ")";
-    checkRelative(expectedDensity, energyOf(context, 1 << 2), 1e-10, "group 2 energy" + where);
-    checkRelative(expectedBond, energyOf(context, 1 << 0), 1e-10, "group 0 energy" + where);
-    checkRelative(expectedDensity + expectedBond, energyOf(context), 1e-10, "all groups" + where);
+    checkRelative(expectedDensity, energyOf(context, 1 << 2), DensityTest::tolerances(platformName).handEnergy, "group 2 energy" + where);
+    checkRelative(expectedBond, energyOf(context, 1 << 0), DensityTest::tolerances(platformName).handEnergy, "group 0 energy" + where);
+    checkRelative(expectedDensity + expectedBond, energyOf(context), DensityTest::tolerances(platformName).handEnergy, "all groups" + where);
     ASSERT_EQUAL_TOL(0.0, energyOf(context, 1 << 1), 0);
     // Forces of group 0 only: nothing on the particles outside the bond.
     State bondOnly = context.getState(State::Forces, false, 1 << 0);
@@ -339,7 +339,7 @@ static void testForceGroups(const string& platformName) {
     State all = context.getState(State::Forces);
     double largest = 0;
     for (int i = 0; i < n; i++) {
-        ASSERT_EQUAL_VEC(all.getForces()[i], densityOnly.getForces()[i] + bondOnly.getForces()[i], 1e-10);
+        ASSERT_EQUAL_VEC(all.getForces()[i], densityOnly.getForces()[i] + bondOnly.getForces()[i], DensityTest::tolerances(platformName).sameForce);
         largest = max(largest, sqrt(densityOnly.getForces()[i].dot(densityOnly.getForces()[i])));
     }
     ASSERT(largest > 1e-3);

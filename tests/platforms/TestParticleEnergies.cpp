@@ -86,10 +86,10 @@ static void testEnergies(const string& platform, bool periodic, bool self) {
         for (int j = 0; j < n; j++)
             if (j != i)
                 expected[i] += 0.5 * pairOf(types[i], types[j], distance(i, j));
-        ASSERT_EQUAL_TOL(expected[i], energies[i], 1e-11);
+        ASSERT_EQUAL_TOL(expected[i], energies[i], DensityTest::tolerances(platform).handParticleEnergy);
         sum += energies[i];
     }
-    ASSERT_EQUAL_TOL(total, sum, 1e-12);
+    ASSERT_EQUAL_TOL(total, sum, DensityTest::tolerances(platform).sameEnergy);
     // The test is only meaningful if both terms matter.
     ASSERT(fabs(sum) > 1.0);
 }

@@ -68,7 +68,7 @@ static int compareToDirect(const TwoTypeModel& model, bool includeSelf, const Co
     checkRelative(ours.energy, expected.energy, tol.energy, what + ": energy");
     checkForces(ours.forces, expected.forces, tol.force, what + ": forces");
     checkVector(densities, expected.rho, tol.energy, what + ": densities");
-    checkNetForceZero(ours.forces, 1e-10, what);
+    checkNetForceZero(ours.forces, DensityTest::tolerances(platform).netForce, what);
     // how many interacting pairs go through the boundary (the test must exercise it)
     DirectResult plain = directCompute(model.direct(includeSelf), c.positions, c.type, c.m, NULL);
     return (expected.numImagePairs - plain.numImagePairs) / 2;
@@ -178,9 +178,9 @@ static void testWrapping(const string& platform) {
         if (moved < 20)
             fail(what + ": test set-up: too few particles moved");
         EnergyForces o = runOurs(model, true, shifted, box, platform, &densities);
-        checkRelative(o.energy, base.energy, 1e-12, what + ": energy");
-        checkForces(o.forces, base.forces, 1e-10, what + ": forces");
-        checkVector(densities, baseDensities, 1e-12, what + ": densities");
+        checkRelative(o.energy, base.energy, DensityTest::tolerances(platform).sameEnergy, what + ": energy");
+        checkForces(o.forces, base.forces, DensityTest::tolerances(platform).sameForce, what + ": forces");
+        checkVector(densities, baseDensities, DensityTest::tolerances(platform).sameEnergy, what + ": densities");
     }
 }
 
@@ -251,7 +251,7 @@ static void testHexagonalLattice(const string& platform) {
             double scale = 1.0;   // typical force scale of the disordered lattice is O(1)
             for (int i = 0; i < n; i++)
                 for (int d = 0; d < 3; d++)
-                    if (!(fabs(ours.forces[i][d]) < 1e-10 * scale))
+                    if (!(fabs(ours.forces[i][d]) < DensityTest::tolerances(platform).sameForce * scale))
                         fail(what + ": nonzero force " + number(ours.forces[i][d]) + " on particle " + to_string(i) + " of a perfect lattice");
         }
     }

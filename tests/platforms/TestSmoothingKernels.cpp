@@ -209,6 +209,7 @@ static void testKernel(const string& name, double h) {
 
 /** The kernels inside a force's expressions give the values of SmoothingKernel. */
 static void testKernelsInExpressions(const string& platformName) {
+    const DensityTest::Tolerances tol = DensityTest::tolerances(platformName);
     const double hk = 2.7, hp = 1.3;
     const double distances[] = {1.1, 1.5};  // the second lies outside the pair kernel's support
     for (const char* name : KERNEL_NAMES) {
@@ -233,18 +234,18 @@ static void testKernelsInExpressions(const string& platformName) {
             string what = platformName + " " + label(name, r, hk);
             double rho = kernel.value(0, hk) + kernel.value(r, hk);
             double expectedEnergy = 2 * rho + 0.5 * kernel.value(r, hp);
-            checkClose(expectedEnergy, state.getPotentialEnergy(), 1e-10 * fabs(expectedEnergy), "energy, " + what);
+            checkClose(expectedEnergy, state.getPotentialEnergy(), tol.handEnergy * fabs(expectedEnergy), "energy, " + what);
             vector<double> densities = force->getDensities(context);
             ASSERT_EQUAL(2, (int) densities.size());
-            checkClose(rho, densities[0], 1e-12 * rho, "density 0, " + what);
-            checkClose(rho, densities[1], 1e-12 * rho, "density 1, " + what);
+            checkClose(rho, densities[0], tol.sameEnergy * rho, "density 0, " + what);
+            checkClose(rho, densities[1], tol.sameEnergy * rho, "density 1, " + what);
             // dE/dr = 2 w'(r, hk) + 0.5 w'(r, hp); the force on particle 1 is -dE/dr along (0.6, 0.8).
             double dEdr = 2 * kernel.derivativeR(r, hk) + 0.5 * kernel.derivativeR(r, hp);
             Vec3 expected(-dEdr * 0.6, -dEdr * 0.8, 0);
             double scale = fabs(dEdr) + 1e-12;
             for (int k = 0; k < 3; k++) {
-                checkClose(expected[k], state.getForces()[1][k], 1e-10 * scale, "force on 1, " + what);
-                checkClose(-expected[k], state.getForces()[0][k], 1e-10 * scale, "force on 0, " + what);
+                checkClose(expected[k], state.getForces()[1][k], tol.handForce * scale, "force on 1, " + what);
+                checkClose(-expected[k], state.getForces()[0][k], tol.handForce * scale, "force on 0, " + what);
             }
         }
     }

@@ -185,7 +185,7 @@ void testPair(const string& platform) {
     for (int i = 0; i < 2; i++)
         for (int k = 0; k < 6; k++) {
             double expected = 0.5 * d[COMPONENT_A[k]] * f1[COMPONENT_B[k]];
-            if (fabs(virials[i][k] - expected) > 1e-12 * scale)
+            if (fabs(virials[i][k] - expected) > DensityTest::tolerances(platform).sameEnergy * scale)
                 fail(what + ": W_" + to_string(i) + " " + COMPONENT_NAME[k] + " = " + str(virials[i][k]) + ", expected " + str(expected));
         }
     cout << what << ": W_1 = W_2 = d (x) F / 2 (trace " << virials[0][0] + virials[0][1] + virials[0][2] << ")" << endl;
@@ -225,13 +225,14 @@ void testCluster(const string& platform, CustomDensityForce::NonbondedMethod met
     double scale = maxAbs(expected);
     if (!(scale > 1.0))
         fail(what + ": the virial is tiny (" + str(scale) + "); the comparison would be weak");
-    if (fabs(yx - expected[3]) > 1e-10 * scale || fabs(zx - expected[4]) > 1e-10 * scale || fabs(zy - expected[5]) > 1e-10 * scale)
+    const double tol = DensityTest::tolerances(platform).sameForce;
+    if (fabs(yx - expected[3]) > tol * scale || fabs(zx - expected[4]) > tol * scale || fabs(zy - expected[5]) > tol * scale)
         fail(what + ": sum r_i (x) F_i is not symmetric");
     double worst = 0;
     for (int k = 0; k < 6; k++) {
         double err = fabs(got[k] - expected[k]) / scale;
         worst = max(worst, err);
-        if (err > 1e-10)
+        if (err > tol)
             fail(what + ": sum_i W_i " + COMPONENT_NAME[k] + " = " + str(got[k]) + ", sum_i r_i (x) F_i = " + str(expected[k]));
     }
     // the tensors are per particle, not all piled on one: no single particle holds the total
@@ -297,7 +298,7 @@ void testPeriodic(const string& platform, bool triclinic) {
     double scale = maxAbs(got);
     if (!(scale > 1.0))
         fail(what + ": the virial is tiny (" + str(scale) + "); the comparison would be weak");
-    const double step = 1e-4, tol = 1e-7;
+    const double step = 1e-4, tol = DensityTest::tolerances(platform).virialFiniteDifference;
     double worst = 0;
     for (int k = 0; k < 6; k++) {
         int a = COMPONENT_A[k], b = COMPONENT_B[k];
