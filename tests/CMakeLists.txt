@@ -131,8 +131,8 @@ if(TARGET _openmmdensity)
                  COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider "${module}"
                  WORKING_DIRECTORY "${PYTHON_PACKAGE_BUILD_DIR}")
         set(labels python)
-        # test_eam compares with LAMMPS.
-        if(name STREQUAL "test_eam")
+        # These compare with LAMMPS (Debian's lmp).
+        if(name MATCHES "^test_(eam|lammps_export)$")
             list(APPEND labels lammps)
         endif()
         set_tests_properties(python_${name} PROPERTIES

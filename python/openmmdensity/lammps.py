@@ -115,6 +115,7 @@ import numpy
 import openmm
 from openmm import unit
 
+from . import _units
 from ._version import __version__
 from .openmmdensity import CustomDensityForce
 
@@ -122,8 +123,8 @@ __all__ = ["export", "tabulate", "Tables", "KJ_PER_MOL_PER_EV", "ANGSTROM_PER_NM
            "DEFAULT_TIMESTEP", "DEFAULT_NUM_R", "DEFAULT_NUM_RHO", "WARN_ENERGY_ERROR", "WARN_FORCE_ERROR",
            "WARN_TABULATION_ERROR"]
 
-#: kJ/mol per eV (CODATA 2018 e * N_A / 1000, the value OpenMM uses), exact by definition here.
-KJ_PER_MOL_PER_EV = 96.485332123310018
+#: kJ/mol per eV (e * N_A / 1000 with the exact SI values; one definition, in _units).
+KJ_PER_MOL_PER_EV = _units.KJ_PER_EV
 #: Angstrom per nm.
 ANGSTROM_PER_NM = 10.0
 #: The time step of the script when ``timestep`` is not given (ps): LAMMPS' own default for

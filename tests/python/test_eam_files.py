@@ -69,6 +69,8 @@ def test_kj_per_ev_is_exact():
     exact = Fraction("1.602176634e-19") * Fraction("6.02214076e23") / 1000
     assert _units.KJ_PER_EV == 96.485332123310018
     assert eam.KJ_PER_EV == _units.KJ_PER_EV == _EAMPotential.KJPerEV
+    import openmmdensity.lammps
+    assert openmmdensity.lammps.KJ_PER_MOL_PER_EV == _units.KJ_PER_EV
     # The nearest double: within half a unit in the last place of the exact product.
     ulp = math.ulp(96.485332123310018) if hasattr(math, "ulp") else 2.0 ** -46
     assert abs(Fraction(eam.KJ_PER_EV) - exact) <= Fraction(ulp) / 2
