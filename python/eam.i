@@ -27,7 +27,14 @@
             PyErr_SetString(PyExc_TypeError, "expected a sequence of strings");
             SWIG_fail;
         }
-        temp.push_back(PyUnicode_AsUTF8(item));
+        // surrogateescape: names read from a file that are not UTF-8 come back as they were read.
+        PyObject* bytes = PyUnicode_AsEncodedString(item, "utf-8", "surrogateescape");
+        if (bytes == NULL) {
+            Py_DECREF(sequence);
+            SWIG_fail;
+        }
+        temp.push_back(std::string(PyBytes_AS_STRING(bytes), PyBytes_GET_SIZE(bytes)));
+        Py_DECREF(bytes);
     }
     Py_DECREF(sequence);
     $1 = &temp;
@@ -40,8 +47,15 @@
     $result = PyList_New(names.size());
     if ($result == NULL)
         SWIG_fail;
-    for (size_t i = 0; i < names.size(); i++)
-        PyList_SET_ITEM($result, i, PyUnicode_FromString(names[i].c_str()));
+    for (size_t i = 0; i < names.size(); i++) {
+        // Names from a file may hold bytes that are not UTF-8 (kept by surrogateescape).
+        PyObject* name = PyUnicode_DecodeUTF8(names[i].data(), (Py_ssize_t) names[i].size(), "surrogateescape");
+        if (name == NULL) {
+            Py_DECREF($result);
+            SWIG_fail;
+        }
+        PyList_SET_ITEM($result, i, name);
+    }
 }
 /* Python sequence of numbers -> std::vector<double> (tables). */
 %typemap(in) const std::vector<double>& (std::vector<double> temp) {

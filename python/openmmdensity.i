@@ -54,10 +54,18 @@ static void openmmdensity_raise(const char* message) {
     }
     if (exceptionType == NULL) {
         PyErr_Clear();
-        PyErr_SetString(PyExc_Exception, message);
-        return;
+        exceptionType = PyExc_Exception;
+        Py_INCREF(exceptionType);
     }
-    PyErr_SetString(exceptionType, message);
+    // A message holding bytes that are not UTF-8 (text from a file, say) would make
+    // PyErr_SetString raise a decoding error instead, with an empty message: show them as \xNN.
+    PyObject* text = PyUnicode_DecodeUTF8(message, (Py_ssize_t) std::strlen(message), "backslashreplace");
+    if (text == NULL) {
+        PyErr_Clear();
+        text = PyUnicode_FromString("openmmdensity: a C++ exception whose message could not be decoded");
+    }
+    PyErr_SetObject(exceptionType, text);
+    Py_XDECREF(text);
     Py_DECREF(exceptionType);
 }
 %}

@@ -76,3 +76,29 @@ def test_kj_per_ev_is_exact():
     assert abs(Fraction(eam.KJ_PER_EV) - exact) <= Fraction(ulp) / 2
     # The old value, 96.48533212, was 3.4e-11 relative off.
     assert abs(96.48533212 / eam.KJ_PER_EV - 1) > 3e-11
+
+
+def write_setfl(path, names):
+    """A small setfl file for the elements named (bytes), same tables for each."""
+    n, nrho, nr = len(names), 20, 20
+    lines = [b"synthetic setfl", b"", b"", b"%d %s" % (n, b" ".join(names)), b"%d 0.05 %d 0.25 4.75" % (nrho, nr)]
+    for _ in names:
+        lines.append(b"29 63.55 3.61 FCC")
+        lines += [b"%.17g" % -math.sqrt(0.05 * k) for k in range(nrho)]
+        lines += [b"%.17g" % math.exp(-0.5 * 0.25 * k) for k in range(nr)]
+    for _ in range(n * (n + 1) // 2):
+        lines += [b"%.17g" % (0.25 * k * 0.3 * math.exp(-0.25 * k)) for k in range(nr)]
+    path.write_bytes(b"\n".join(lines) + b"\n")
+    return str(path)
+
+
+def test_element_names_that_are_not_utf8(tmp_path):
+    # A name read from a file keeps its bytes (surrogateescape) and can be used again.
+    potential = eam.EAMPotential(write_setfl(tmp_path / "odd.eam.alloy", [b"X\xff"]))
+    assert potential.elements == ["X\udcff"]
+    force = potential.createForce(["X\udcff", "X\udcff"], periodic=False)
+    assert force.getNumParticles() == 2
+    # An error that quotes such a name is readable.
+    with pytest.raises(openmm.OpenMMException) as info:
+        eam.EAMPotential(write_setfl(tmp_path / "twice.eam.alloy", [b"X\xff", b"X\xff"]))
+    assert "line 4: element 'X\\xff' is named twice" in str(info.value)
