@@ -11,11 +11,9 @@
 #include <string>
 #include <vector>
 
-namespace Lepton {
-class CustomFunction;
-}
-
 namespace DensityPlugin {
+
+class PiecewiseCubicFunction;
 
 /**
  * A function of one variable tabulated at uniformly spaced points x_k = k * spacing
@@ -104,6 +102,13 @@ public:
     /** Reset the count (and re-arm the warning). */
     void resetOutOfRangeCount() const;
 
+    /**
+     * The same function as a generic piecewise cubic (the form every platform evaluates,
+     * see internal/PiecewiseCubicFunction.h); its evaluations outside the table are counted
+     * here (getNumOutOfRange()) as this function's own are.  The caller owns it.
+     */
+    PiecewiseCubicFunction* createPiecewiseCubic() const;
+
     LammpsSplineFunction* Copy() const override;
     /** Equal when table, spacing, extrapolation and limit are equal (description and counter aside). */
     bool operator==(const OpenMM::TabulatedFunction& other) const override;
@@ -114,9 +119,9 @@ private:
         double spacing, inverseSpacing, limit;
         Extrapolation extrapolation;
         std::string description;
-        // Per point k: coefficients of the value cubic (a3, a2, a1, a0 = f_k) in the
-        // fraction p of the interval, and of its derivative (d2, d1, d0), per unit x.
-        std::vector<double> cubic, slope;
+        // Per interval k: the cubic's coefficients c0..c3 in the fraction of the interval
+        // (the layout of evaluatePiecewiseCubic).
+        std::vector<double> cubic;
     };
     struct Counter {
         std::atomic<long long> count{0};
@@ -131,10 +136,6 @@ private:
     std::shared_ptr<const Data> data;
     std::shared_ptr<Counter> counter;
 };
-
-/** The Lepton function that evaluates a LammpsSplineFunction in expressions (it refers to
- * the function, which must outlive it).  Returns NULL when function is of another class. */
-OPENMM_EXPORT_DENSITY Lepton::CustomFunction* createLammpsSplineLeptonFunction(const OpenMM::TabulatedFunction& function);
 
 } // namespace DensityPlugin
 

@@ -2,7 +2,7 @@
 
 #include "internal/CustomDensityForceImpl.h"
 #include "CustomDensityKernels.h"
-#include "internal/DensityExpressions.h"
+#include "internal/DensityModel.h"
 #include "internal/NeighborSearch.h"
 #include "openmm/OpenMMException.h"
 #include "openmm/internal/ContextImpl.h"
@@ -35,7 +35,8 @@ void CustomDensityForceImpl::initialize(ContextImpl& context) {
     }
     // Parse and check every expression here, so that errors surface at Context creation
     // whatever the platform.
-    DensityExpressions check(owner);
+    DensityModel check(owner);
+    check.checkParameters(check.getParameterDefaults());
     kernel = context.getPlatform().createKernel(CalcCustomDensityForceKernel::Name(), context);
     kernel.getAs<CalcCustomDensityForceKernel>().initialize(system, owner);
 }

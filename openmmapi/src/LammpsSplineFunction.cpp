@@ -1,13 +1,15 @@
-/* openmm-density: LAMMPS' EAM table interpolation as an OpenMM TabulatedFunction, and the
- * Lepton function through which expressions call it.
+/* openmm-density: LAMMPS' EAM table interpolation as an OpenMM TabulatedFunction, built as a
+ * generic piecewise cubic (internal/PiecewiseCubicFunction.h).
  * Licensed under the MIT licence (see LICENSE). */
 
 #include "LammpsSplineFunction.h"
-#include "lepton/CustomFunction.h"
+#include "internal/PiecewiseCubicFunction.h"
 #include "openmm/OpenMMException.h"
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <limits>
+#include <memory>
 #include <sstream>
 
 using namespace DensityPlugin;
@@ -70,23 +72,13 @@ void LammpsSplineFunction::build(const vector<double>& values, double spacing, E
     for (int k = 2; k < n - 2; k++)
         s[k] = ((f[k - 2] - f[k + 2]) + 8.0 * (f[k + 1] - f[k - 1])) / 12.0;
     // Hermite cubic on [x_k, x_k+1]: f_k + s_k p + a2 p^2 + a3 p^3 with the end values and slopes.
-    d->cubic.assign(4 * n, 0.0);
-    d->slope.assign(3 * n, 0.0);
-    for (int k = 0; k < n; k++) {
-        double a2 = 0, a3 = 0;
-        if (k < n - 1) {
-            a2 = 3.0 * (f[k + 1] - f[k]) - 2.0 * s[k] - s[k + 1];
-            a3 = s[k] + s[k + 1] - 2.0 * (f[k + 1] - f[k]);
-        }
+    d->cubic.resize(4 * (n - 1));
+    for (int k = 0; k < n - 1; k++) {
         double* c = &d->cubic[4 * k];
-        c[0] = a3;
-        c[1] = a2;
-        c[2] = s[k];
-        c[3] = f[k];
-        double* g = &d->slope[3 * k];
-        g[0] = 3.0 * a3 / spacing;
-        g[1] = 2.0 * a2 / spacing;
-        g[2] = s[k] / spacing;
+        c[0] = f[k];
+        c[1] = s[k];
+        c[2] = 3.0 * (f[k + 1] - f[k]) - 2.0 * s[k] - s[k + 1];
+        c[3] = s[k] + s[k + 1] - 2.0 * (f[k + 1] - f[k]);
     }
     data = d;
 }
@@ -136,55 +128,19 @@ void LammpsSplineFunction::resetOutOfRangeCount() const {
     counter->warned.store(false);
 }
 
-namespace {
-
-// The interval index k (0-based) and fraction p used for x, as LAMMPS picks them: the
-// 1-based position x/dx + 1 truncated, held inside the table's intervals, with the
-// fraction capped at 1 (and, for densities, not floored: below the table the first
-// cubic is extended).
-inline void locate(double x, double inverseSpacing, int n, int& k, double& p) {
-    p = x * inverseSpacing + 1.0;
-    int m = static_cast<int>(p);
-    m = std::max(1, std::min(m, n - 1));
-    p -= m;
-    p = std::min(p, 1.0);
-    k = m - 1;
-}
-
-} // namespace
-
 double LammpsSplineFunction::compute(double x, double* derivative, bool count) const {
     const Data& d = *data;
-    int n = d.values.size();
-    if (d.extrapolation == Radial) {
-        if (!(x < d.limit)) {
-            if (derivative != NULL)
-                *derivative = 0.0;
-            return 0.0;
-        }
-        // Tables commonly end one spacing short of the cutoff, and LAMMPS then holds the
-        // last value over that last bit; count only arguments beyond it.
-        if (count && x > n * d.spacing)
-            countOutOfRange(x);
-    }
-    int k;
-    double p;
-    locate(x, d.inverseSpacing, n, k, p);
-    const double* g = &d.slope[3 * k];
-    double slope = (g[0] * p + g[1]) * p + g[2];
+    const bool radial = (d.extrapolation == Radial);
+    const double infinity = std::numeric_limits<double>::infinity();
+    double slope;
+    double value = evaluatePiecewiseCubic(d.cubic.data(), d.cubic.size() / 4, 0.0, d.inverseSpacing, radial ? d.limit : infinity,
+                                          radial ? infinity : d.limit, x, slope);
     if (derivative != NULL)
         *derivative = slope;
-    const double* c = &d.cubic[4 * k];
-    double value = ((c[0] * p + c[1]) * p + c[2]) * p + c[3];
-    if (d.extrapolation == Embedding) {
-        if (x > d.limit) {
-            value += slope * (x - d.limit);
-            if (count)
-                countOutOfRange(x);
-        }
-        else if (x < 0 && count)
-            countOutOfRange(x);
-    }
+    // Tables commonly end one spacing short of the cutoff, and LAMMPS then holds the last
+    // value over that last bit: count only arguments beyond it.
+    if (count && (radial ? (x < d.limit && x > d.values.size() * d.spacing) : (x < 0 || x > d.limit)))
+        countOutOfRange(x);
     return value;
 }
 
@@ -199,19 +155,24 @@ double LammpsSplineFunction::evaluateDerivative(double x) const {
 }
 
 double LammpsSplineFunction::evaluateSecondDerivative(double x) const {
+    std::unique_ptr<PiecewiseCubicFunction> cubic(createPiecewiseCubic());
+    return cubic->evaluateSecondDerivative(x);
+}
+
+PiecewiseCubicFunction* LammpsSplineFunction::createPiecewiseCubic() const {
     const Data& d = *data;
-    int n = d.values.size();
-    if (d.extrapolation == Radial && !(x < d.limit))
-        return 0.0;
-    double p0 = x * d.inverseSpacing;
-    // Where LAMMPS holds the fraction at 1 the slope is constant.
-    if (p0 > n - 1)
-        return 0.0;
-    int k;
-    double p;
-    locate(x, d.inverseSpacing, n, k, p);
-    const double* g = &d.slope[3 * k];
-    return (2.0 * g[0] * p + g[1]) * d.inverseSpacing;
+    const bool radial = (d.extrapolation == Radial);
+    const double infinity = std::numeric_limits<double>::infinity();
+    PiecewiseCubicFunction* cubic =
+        new PiecewiseCubicFunction(d.cubic, 0.0, d.spacing, radial ? d.limit : infinity, radial ? infinity : d.limit);
+    // The range outside which evaluations are counted (see compute()); the observer shares
+    // this function's counter.
+    std::shared_ptr<LammpsSplineFunction> self(Copy());
+    if (radial)
+        cubic->setObserver(-infinity, d.values.size() * d.spacing, [self](double x) { self->countOutOfRange(x); });
+    else
+        cubic->setObserver(0.0, d.limit, [self](double x) { self->countOutOfRange(x); });
+    return cubic;
 }
 
 LammpsSplineFunction* LammpsSplineFunction::Copy() const {
@@ -228,42 +189,3 @@ bool LammpsSplineFunction::operator==(const TabulatedFunction& other) const {
     return a.values == b.values && a.spacing == b.spacing && a.extrapolation == b.extrapolation && a.limit == b.limit;
 }
 
-namespace {
-
-/** Lepton's view of a LammpsSplineFunction. */
-class LammpsSplineLeptonFunction : public Lepton::CustomFunction {
-public:
-    explicit LammpsSplineLeptonFunction(const LammpsSplineFunction& function) : function(function) {
-    }
-    int getNumArguments() const override {
-        return 1;
-    }
-    double evaluate(const double* arguments) const override {
-        return function.evaluate(arguments[0]);
-    }
-    double evaluateDerivative(const double* arguments, const int* derivOrder) const override {
-        if (derivOrder[0] == 0)
-            return function.evaluate(arguments[0]);
-        if (derivOrder[0] == 2)
-            return function.evaluateSecondDerivative(arguments[0]);
-        if (derivOrder[0] > 2)
-            return 0.0;
-        // The slope alone: the value evaluation at the same point has counted it already.
-        return function.evaluateDerivative(arguments[0]);
-    }
-    CustomFunction* clone() const override {
-        return new LammpsSplineLeptonFunction(function);
-    }
-
-private:
-    const LammpsSplineFunction& function;
-};
-
-} // namespace
-
-Lepton::CustomFunction* DensityPlugin::createLammpsSplineLeptonFunction(const TabulatedFunction& function) {
-    const LammpsSplineFunction* spline = dynamic_cast<const LammpsSplineFunction*>(&function);
-    if (spline == NULL)
-        return NULL;
-    return new LammpsSplineLeptonFunction(*spline);
-}

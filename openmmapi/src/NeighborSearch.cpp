@@ -30,6 +30,73 @@ void DensityPlugin::checkPositionsFinite(const vector<Vec3>& positions) {
             }
 }
 
+void DensityPlugin::chooseCells(const double* widths, double size, int numParticles, int* cells) {
+    while (true) {
+        double total = 1;
+        for (int k = 0; k < 3; k++) {
+            cells[k] = std::max(1, (int) std::min(std::floor(widths[k] / size), 1e6));
+            total *= cells[k];
+        }
+        if (total <= 2.0 * numParticles + 8)
+            return;
+        size *= 1.25;
+    }
+}
+
+void DensityPlugin::binParticles(const vector<Vec3>& positions, const Vec3* box, double size, CellBinning& binning) {
+    int n = positions.size();
+    binning.cellOfParticle.resize(n);
+    binning.wrap.assign(box != NULL ? n : 0, Vec3());
+    int* cells = binning.cells;
+    if (n == 0) {
+        cells[0] = cells[1] = cells[2] = 1;
+        return;
+    }
+    if (box != NULL) {
+        // Perpendicular widths of the box: V / |cross product of the other two vectors|.
+        double volume = box[0][0] * box[1][1] * box[2][2];
+        double widths[3] = {volume / std::sqrt(box[1].cross(box[2]).dot(box[1].cross(box[2]))),
+                            volume / std::sqrt(box[0].cross(box[2]).dot(box[0].cross(box[2]))),
+                            volume / std::sqrt(box[0].cross(box[1]).dot(box[0].cross(box[1])))};
+        chooseCells(widths, size, n, cells);
+        for (int i = 0; i < n; i++) {
+            // Fractional coordinates in OpenMM's reduced (lower triangular) box.
+            const Vec3& p = positions[i];
+            double s[3];
+            s[2] = p[2] / box[2][2];
+            s[1] = (p[1] - s[2] * box[2][1]) / box[1][1];
+            s[0] = (p[0] - s[1] * box[1][0] - s[2] * box[2][0]) / box[0][0];
+            int index = 0;
+            for (int k = 2; k >= 0; k--) {
+                double image = std::floor(s[k]);
+                binning.wrap[i] -= box[k] * image;
+                int c = std::min(std::max((int) ((s[k] - image) * cells[k]), 0), cells[k] - 1);
+                index = index * cells[k] + c;
+            }
+            binning.cellOfParticle[i] = index;
+        }
+        return;
+    }
+    Vec3 low = positions[0], high = positions[0];
+    for (const Vec3& p : positions)
+        for (int k = 0; k < 3; k++) {
+            low[k] = std::min(low[k], p[k]);
+            high[k] = std::max(high[k], p[k]);
+        }
+    double widths[3] = {high[0] - low[0], high[1] - low[1], high[2] - low[2]};
+    chooseCells(widths, size, n, cells);
+    for (int i = 0; i < n; i++) {
+        int index = 0;
+        for (int k = 2; k >= 0; k--) {
+            double width = widths[k] / cells[k];
+            int c = (width > 0 ? (int) ((positions[i][k] - low[k]) / width) : 0);
+            c = std::min(std::max(c, 0), cells[k] - 1);
+            index = index * cells[k] + c;
+        }
+        binning.cellOfParticle[i] = index;
+    }
+}
+
 namespace {
 
 void allPairs(const vector<Vec3>& positions, vector<NeighborPair>& pairs) {
@@ -39,81 +106,6 @@ void allPairs(const vector<Vec3>& positions, vector<NeighborPair>& pairs) {
             Vec3 d = positions[i] - positions[j];
             pairs.push_back(NeighborPair{i, j, d, std::sqrt(d.dot(d))});
         }
-}
-
-// The cell grid: cell coordinates of each particle and the number of cells along each axis.
-struct CellGrid {
-    int cells[3];
-    vector<int> cellOfParticle;
-};
-
-// Cells at least as wide as the cutoff along each axis, but never many more cells than
-// particles (a few stray particles far away must not make the grid huge).
-void chooseCells(const double* extents, double cutoff, int numParticles, int* cells) {
-    double size = cutoff;
-    while (true) {
-        double total = 1;
-        for (int k = 0; k < 3; k++) {
-            cells[k] = std::max(1, (int) std::floor(extents[k] / size));
-            total *= cells[k];
-        }
-        if (total <= 2.0 * numParticles + 8)
-            return;
-        size *= 1.25;
-    }
-}
-
-CellGrid binNonPeriodic(const vector<Vec3>& positions, double cutoff) {
-    int n = positions.size();
-    Vec3 low = positions[0], high = positions[0];
-    for (const Vec3& p : positions)
-        for (int k = 0; k < 3; k++) {
-            low[k] = std::min(low[k], p[k]);
-            high[k] = std::max(high[k], p[k]);
-        }
-    CellGrid grid;
-    double extents[3] = {high[0] - low[0], high[1] - low[1], high[2] - low[2]};
-    chooseCells(extents, cutoff, n, grid.cells);
-    grid.cellOfParticle.resize(n);
-    for (int i = 0; i < n; i++) {
-        int index = 0;
-        for (int k = 2; k >= 0; k--) {
-            double width = (high[k] - low[k]) / grid.cells[k];
-            int c = width > 0 ? (int) ((positions[i][k] - low[k]) / width) : 0;
-            c = std::min(std::max(c, 0), grid.cells[k] - 1);
-            index = index * grid.cells[k] + c;
-        }
-        grid.cellOfParticle[i] = index;
-    }
-    return grid;
-}
-
-CellGrid binPeriodic(const vector<Vec3>& positions, const Vec3* box, double cutoff) {
-    int n = positions.size();
-    // Distances between opposite faces of the cell: V / |cross product of the other two|.
-    double volume = box[0][0] * box[1][1] * box[2][2];
-    double widths[3] = {volume / std::sqrt(box[1].cross(box[2]).dot(box[1].cross(box[2]))),
-                        volume / std::sqrt(box[0].cross(box[2]).dot(box[0].cross(box[2]))),
-                        volume / std::sqrt(box[0].cross(box[1]).dot(box[0].cross(box[1])))};
-    CellGrid grid;
-    chooseCells(widths, cutoff, n, grid.cells);
-    grid.cellOfParticle.resize(n);
-    for (int i = 0; i < n; i++) {
-        // Fractional coordinates in the reduced box, wrapped into [0, 1).
-        const Vec3& p = positions[i];
-        double s[3];
-        s[2] = p[2] / box[2][2];
-        s[1] = (p[1] - s[2] * box[2][1]) / box[1][1];
-        s[0] = (p[0] - s[1] * box[1][0] - s[2] * box[2][0]) / box[0][0];
-        int index = 0;
-        for (int k = 2; k >= 0; k--) {
-            double f = s[k] - std::floor(s[k]);
-            int c = std::min((int) (f * grid.cells[k]), grid.cells[k] - 1);
-            index = index * grid.cells[k] + c;
-        }
-        grid.cellOfParticle[i] = index;
-    }
-    return grid;
 }
 
 } // namespace
@@ -128,7 +120,8 @@ void DensityPlugin::findNeighborPairs(const vector<Vec3>& positions, const Vec3*
         return;
     }
     bool periodic = (box != NULL);
-    CellGrid grid = periodic ? binPeriodic(positions, box, cutoff) : binNonPeriodic(positions, cutoff);
+    CellBinning grid;
+    binParticles(positions, box, cutoff, grid);
     const int* dims = grid.cells;
     int numCells = dims[0] * dims[1] * dims[2];
 

@@ -3,6 +3,7 @@
 #include "internal/SmoothingKernel.h"
 #include "openmm/OpenMMException.h"
 #include <cmath>
+#include <cstdio>
 
 using namespace DensityPlugin;
 
@@ -90,4 +91,17 @@ double SmoothingKernel::derivativeH(double r, double h) const {
     // w = C h^-d S(r/h)  =>  dw/dh = -(C h^-d / h) [d S(q) + q S'(q)]
     double q = r / h;
     return -normalisation(h) / h * (dimensions * shapeValue(q) + q * shapeDerivative(q));
+}
+
+std::string SmoothingKernel::expression() const {
+    // C / h^d times the profile in q = r/h, zero for q >= 1 (as value() computes it).
+    static const char* profiles[4] = {
+        "(1+3*(r/h))*(1-r/h)^3",                                                       // Lucy
+        "select(step(r/h-0.5), 2*(1-r/h)^3, 1-6*(r/h)^2+6*(r/h)^3)",                   // Monaghan
+        "(1-(r/h)^2)^2",                                                               // Quartic
+        "(1-r/h)^4*(1+4*(r/h))"};                                                      // Wendland
+    char text[400];
+    std::snprintf(text, sizeof(text), "select(step(r/h-1), 0, (%.17g/(%s))*(%s))", normalisation(1.0),
+                  dimensions == 2 ? "h*h" : "h*h*h", profiles[shape]);
+    return text;
 }

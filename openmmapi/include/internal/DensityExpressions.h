@@ -1,13 +1,11 @@
 #ifndef OPENMM_DENSITY_EXPRESSIONS_H_
 #define OPENMM_DENSITY_EXPRESSIONS_H_
 
-/* The force's three functions, parsed, checked, differentiated and compiled by Lepton for
- * the particle types actually present.  Shared by every platform. */
+/* The model's functions compiled by Lepton, for kernels that evaluate expressions on the
+ * host (Reference, CPU): one object per thread. */
 
-#include "CustomDensityForce.h"
+#include "internal/DensityModel.h"
 #include "lepton/CompiledExpression.h"
-#include "lepton/CustomFunction.h"
-#include "openmm/TabulatedFunction.h"
 #include <map>
 #include <memory>
 #include <string>
@@ -16,50 +14,59 @@
 namespace DensityPlugin {
 
 /**
- * Compiled F_t(rho, m), f_ab(r) and phi_ab(r) with their derivatives, indexed by compact
- * type indices 0..numTypes-1 (the distinct types carried by the particles, in increasing
- * order).  Evaluation is not thread-safe; copy the object to get an independent one per
- * thread.  Errors in the expressions throw an OpenMMException naming the function, the
- * type(s) and the problem.
+ * Compiled F_t(rho, m), f_ab(r) and phi_ab(r) of a DensityModel with their derivatives,
+ * indexed by compact type indices 0..numTypes-1.  Each distinct function of the model is
+ * compiled once.  Evaluation is not thread-safe; copy the object to get an independent one
+ * per thread (copies share the model).
  */
 class OPENMM_EXPORT_DENSITY DensityExpressions {
 public:
-    DensityExpressions(const CustomDensityForce& force);
+    explicit DensityExpressions(std::shared_ptr<DensityModel> model);
+    /** Builds the model of force (validating it) and compiles it. */
+    explicit DensityExpressions(const CustomDensityForce& force);
     DensityExpressions(const DensityExpressions& other);
     DensityExpressions& operator=(const DensityExpressions& other) = delete;
     ~DensityExpressions();
 
+    const DensityModel& getModel() const {
+        return *model;
+    }
     int getNumTypes() const {
-        return types.size();
+        return model->getNumTypes();
     }
     /** The user's type for a compact type index. */
     int getType(int index) const {
-        return types[index];
+        return model->getType(index);
     }
     /** The compact type index of every particle. */
     const std::vector<int>& getParticleTypeIndices() const {
-        return particleTypeIndex;
+        return model->getParticleTypeIndices();
     }
     /** The density weight m of every particle. */
     const std::vector<double>& getParticleWeights() const {
-        return particleWeight;
+        return model->getParticleWeights();
     }
-    /** Refresh particle types and weights from the force (types must keep their functions). */
-    void updateParticles(const CustomDensityForce& force);
+    /** Refresh the (shared) model's particle types and weights from the force. */
+    void updateParticles(const CustomDensityForce& force) {
+        model->updateParticles(force);
+    }
 
     /** Names of the global parameters, in the force's order. */
     const std::vector<std::string>& getParameterNames() const {
-        return parameterNames;
+        return model->getParameterNames();
     }
     void setParameter(int index, double value) {
         parameterValues[index] = value;
     }
+    const std::vector<double>& getParameterValues() const {
+        return parameterValues;
+    }
     /** Names of the parameters whose energy derivatives are requested. */
     const std::vector<std::string>& getDerivativeNames() const {
-        return derivativeNames;
+        return model->getDerivativeNames();
     }
     int getNumDerivatives() const {
-        return derivativeNames.size();
+        return model->getDerivativeNames().size();
     }
 
     /** F_t(rho, m); dFdrho receives dF/drho. */
@@ -68,7 +75,7 @@ public:
     double density(int a, int b, double r, double& dfdr);
     /** Whether phi_ab is defined (otherwise it is zero). */
     bool hasPair(int a, int b) const {
-        return pairs[a * types.size() + b].defined;
+        return model->getPairIndex(a, b) >= 0;
     }
     /** phi_ab(r); dphidr receives dphi/dr. */
     double pair(int a, int b, double r, double& dphidr);
@@ -81,29 +88,16 @@ public:
 
 private:
     struct Function {
-        bool defined = false;
-        std::string expression;
         Lepton::CompiledExpression value, derivative;
         std::vector<Lepton::CompiledExpression> parameterDerivatives;
         std::vector<bool> dependsOnParameter;
     };
-    void compile(Function& function, const std::string& expression, const std::string& variable,
-                 const std::vector<std::string>& allowed, const std::string& description);
     void bindVariables();
-    std::map<std::string, Lepton::CustomFunction*> makeFunctionTable() const;
 
-    std::vector<int> types;
-    std::map<int, int> typeIndex;
-    std::vector<int> particleTypeIndex;
-    std::vector<double> particleWeight;
-    std::vector<std::string> parameterNames, derivativeNames;
+    std::shared_ptr<DensityModel> model;
     std::vector<double> parameterValues;
     double r = 0, rho = 0, m = 0;
-    std::vector<Function> embeddings, densities, pairs;
-    // Copies of the force's tabulated functions, shared with copies of this object
-    // (Lepton's wrappers refer to them).
-    std::shared_ptr<std::vector<std::unique_ptr<OpenMM::TabulatedFunction> > > tables;
-    std::vector<std::string> tableNames;
+    std::vector<Function> functions;  // one per distinct function of the model
 };
 
 } // namespace DensityPlugin

@@ -36,6 +36,12 @@ public:
     double derivativeR(double r, double h) const;
     /** dw/dh */
     double derivativeH(double r, double h) const;
+    /**
+     * The kernel as a plain Lepton expression in the variables r and h (select and step for
+     * the pieces; no custom function), equal to value(r, h) to round-off for h > 0.  Lepton
+     * differentiates it exactly in r and in h.  It does not check h (DensityModel does).
+     */
+    std::string expression() const;
 private:
     double normalisation(double h) const;  // the factor in front, as a function of h
     double shapeValue(double q) const;     // the unnormalised profile

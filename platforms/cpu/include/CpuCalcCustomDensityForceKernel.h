@@ -5,7 +5,7 @@
 
 #include "CpuDensityNeighborList.h"
 #include "CpuDensityPasses.h"
-#include "CpuDensityTables.h"
+#include "internal/DensityTables.h"
 #include "CpuEmbeddingTables.h"
 #include "CustomDensityKernels.h"
 #include "CpuPlatform.h"
@@ -54,8 +54,8 @@ namespace DensityPlugin {
  * OPENMM_DENSITY_CPU_SKIN (the skin as a fraction of the cutoff), OPENMM_DENSITY_CPU_VERBOSE=1
  * (the table search on stderr).
  *
- * Parameter derivatives, densities and particle virials are computed exactly as the Reference
- * kernel defines them, with the same checks and error messages.
+ * Parameter derivatives, per-particle energies and the exact pair terms are the shared physics of
+ * internal/DensityPhysics.h, which the Reference kernel uses too (same checks, same messages).
  */
 class CpuCalcCustomDensityForceKernel : public CalcCustomDensityForceKernel {
 public:
@@ -87,6 +87,7 @@ public:
     static std::string describeLastKernel();
 private:
     struct ThreadData;
+    struct ThreadPairs;
     /** Positions, neighbour list, parameters and tables for the current state. */
     void prepare(OpenMM::ContextImpl& context);
     /** Before pass 1: prepare(), then beginPasses(). */

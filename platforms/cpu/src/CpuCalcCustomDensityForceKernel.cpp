@@ -1,7 +1,8 @@
 /* The CPU platform's CustomDensityForce kernel: Verlet list, tables, threads, two passes. */
 
 #include "CpuCalcCustomDensityForceKernel.h"
-#include "internal/KernelFunctions.h"
+#include "internal/DensityPhysics.h"
+#include "internal/ExpressionErrors.h"
 #include "internal/NeighborSearch.h"
 #include "openmm/OpenMMException.h"
 #include "ReferencePlatform.h"
@@ -36,26 +37,6 @@ namespace {
 
 ReferencePlatform::PlatformData& referenceData(ContextImpl& context) {
     return *reinterpret_cast<ReferencePlatform::PlatformData*>(context.getPlatformData());
-}
-
-void throwNotFinite(const char* what, int particle, double rho) {
-    std::stringstream message;
-    message << "CustomDensityForce: the " << what << " of particle " << particle << " is not finite (rho = " << rho
-            << "); check the embedding and density functions for this density";
-    throw OpenMMException(message.str());
-}
-
-// Whether name occurs in expression as a whole identifier.
-bool mentions(const string& expression, const string& name) {
-    size_t pos = expression.find(name);
-    auto identifierChar = [](char c) { return std::isalnum((unsigned char) c) || c == '_'; };
-    while (pos != string::npos) {
-        size_t end = pos + name.size();
-        if ((pos == 0 || !identifierChar(expression[pos - 1])) && (end >= expression.size() || !identifierChar(expression[end])))
-            return true;
-        pos = expression.find(name, pos + 1);
-    }
-    return false;
 }
 
 const char* environment(const char* name) {
@@ -115,7 +96,7 @@ string CpuCalcCustomDensityForceKernel::describeLastKernel() {
 }
 
 void CpuCalcCustomDensityForceKernel::initialize(const System& system, const CustomDensityForce& force) {
-    expressions.reset(new DensityExpressions(force));
+    expressions.reset(new DensityExpressions(std::make_shared<DensityModel>(force)));
     method = force.getNonbondedMethod();
     cutoff = force.getCutoffDistance();
     includeSelf = force.getIncludeSelfDensity();
@@ -135,32 +116,33 @@ void CpuCalcCustomDensityForceKernel::initialize(const System& system, const Cus
     team.setSingle(false);
     threadData.clear();
     setTeamData();
-    const vector<string>& names = expressions->getParameterNames();
+    const DensityModel& model = expressions->getModel();
+    const vector<string>& names = model.getParameterNames();
     parameterValues.assign(names.size(), std::nan(""));
-    // Which global parameters the tabulated functions (f and phi of the types present) use.
-    tablesUseParameter.assign(names.size(), false);
-    int numTypes = expressions->getNumTypes();
-    vector<string> tabulated;
-    for (int a = 0; a < numTypes; a++)
+    // Which global parameters the tabulated functions (f and phi of the types present) use,
+    // and the embedding functions (from the model's trees).
+    int numTypes = model.getNumTypes();
+    vector<int> tabulated, embeddings;
+    for (int a = 0; a < numTypes; a++) {
+        embeddings.push_back(model.getEmbeddingIndex(a));
         for (int b = 0; b < numTypes; b++) {
-            tabulated.push_back(force.getDensityFunction(expressions->getType(a), expressions->getType(b)));
-            tabulated.push_back(force.getPairFunction(expressions->getType(a), expressions->getType(b)));
+            tabulated.push_back(model.getDensityIndex(a, b));
+            tabulated.push_back(model.getPairIndex(a, b));
         }
-    for (const string& expression : tabulated)
-        for (int k = 0; k < (int) names.size(); k++)
-            if (mentions(expression, names[k]))
-                tablesUseParameter[k] = true;
-    knotSpacings = CpuDensityTables::findKnotSpacings(force, tabulated);
-    // The same for the embedding functions and their tables.
-    embeddingUsesParameter.assign(names.size(), false);
-    vector<string> embeddings;
-    for (int a = 0; a < numTypes; a++)
-        embeddings.push_back(force.getEmbeddingFunction(expressions->getType(a)));
-    for (const string& expression : embeddings)
-        for (int k = 0; k < (int) names.size(); k++)
-            if (mentions(expression, names[k]))
-                embeddingUsesParameter[k] = true;
-    embeddingTables.setKnots(findKnots(force, embeddings, "rho"));
+    }
+    auto usedBy = [&](const vector<int>& functions) {
+        vector<bool> used(names.size(), false);
+        for (int index : functions)
+            if (index >= 0)
+                for (const string& name : model.getFunction(index).parameters)
+                    for (int k = 0; k < (int) names.size(); k++)
+                        used[k] = used[k] || (names[k] == name);
+        return used;
+    };
+    tablesUseParameter = usedBy(tabulated);
+    embeddingUsesParameter = usedBy(embeddings);
+    knotSpacings = CpuDensityTables::findKnotSpacings(model, tabulated);
+    embeddingTables.setKnots(findKnots(model, embeddings, "rho"));
     setEmbeddingWeights();
     tablesValid = false;
     particlesChanged = true;
@@ -186,9 +168,7 @@ void CpuCalcCustomDensityForceKernel::setEmbeddingWeights() {
 }
 
 void CpuCalcCustomDensityForceKernel::copyParametersToContext(ContextImpl& context, const CustomDensityForce& force) {
-    expressions->updateParticles(force);
-    for (ThreadData& data : threadData)
-        data.expressions->updateParticles(force);
+    expressions->updateParticles(force);  // the model every thread's copy shares
     setEmbeddingWeights();
     particlesChanged = true;
 }
@@ -324,9 +304,11 @@ void CpuCalcCustomDensityForceKernel::prepare(ContextImpl& context) {
 void CpuCalcCustomDensityForceKernel::prepareParameters(ContextImpl& context) {
     // Global parameters: into every copy of the expressions; tables rebuilt if they use a changed one.
     const vector<string>& names = expressions->getParameterNames();
+    bool changed = false;
     for (int k = 0; k < (int) names.size(); k++) {
         double value = context.getParameter(names[k]);
         if (!(value == parameterValues[k])) {
+            changed = true;
             parameterValues[k] = value;
             expressions->setParameter(k, value);
             for (ThreadData& thread : threadData)
@@ -335,6 +317,15 @@ void CpuCalcCustomDensityForceKernel::prepareParameters(ContextImpl& context) {
                 tablesValid = false;
             if (embeddingUsesParameter[k])
                 embeddingTables.invalidate();
+        }
+    }
+    if (changed) {
+        try {
+            expressions->getModel().checkParameters(parameterValues);  // e.g. a kernel's h <= 0
+        }
+        catch (...) {
+            parameterValues.assign(names.size(), std::nan(""));  // check again next time
+            throw;
         }
     }
     if (!tablesValid) {
@@ -383,36 +374,37 @@ void CpuCalcCustomDensityForceKernel::forEachPair(int thread, Visit visit) {
     }
 }
 
+/** The pairs one thread visits, for the shared physics' templates (internal/DensityPhysics.h). */
+struct CpuCalcCustomDensityForceKernel::ThreadPairs {
+    CpuCalcCustomDensityForceKernel& kernel;
+    int thread;
+    template <class Visit>
+    void operator()(Visit visit) const {
+        kernel.forEachPair(thread, visit);
+    }
+};
+
 void CpuCalcCustomDensityForceKernel::exactPairDensity(ThreadData& data, int i, int j, double r) {
-    double derivative;
-    data.rho[i] += sortedWeight[j] * data.expressions->density(sortedType[i], sortedType[j], r, derivative);
-    data.rho[j] += sortedWeight[i] * data.expressions->density(sortedType[j], sortedType[i], r, derivative);
+    addExactPairDensity(*data.expressions, sortedType[i], sortedType[j], sortedWeight[i], sortedWeight[j], r, data.rho[i],
+                        data.rho[j]);
 }
 
 void CpuCalcCustomDensityForceKernel::exactPairForce(ThreadData& data, int i, int j, double dx, double dy, double dz,
                                                      double r2, bool virial) {
-    DensityExpressions& e = *data.expressions;
-    int ti = sortedType[i], tj = sortedType[j];
-    double r = std::sqrt(r2), dfij, dfji;
-    e.density(ti, tj, r, dfij);
-    e.density(tj, ti, r, dfji);
-    double dEdr = dFdrho[i] * sortedWeight[j] * dfij + dFdrho[j] * sortedWeight[i] * dfji;
-    if (e.hasPair(ti, tj)) {
-        double dphidr;
-        data.pairEnergy += e.pair(ti, tj, r, dphidr);
-        dEdr += dphidr;
-    }
+    double r = std::sqrt(r2);
+    PairTerm term = exactPairTerm(*data.expressions, sortedType[i], sortedType[j], sortedWeight[i], sortedWeight[j], dFdrho[i],
+                                  dFdrho[j], r);
+    data.pairEnergy += term.phi;
     if (r == 0.0)
         return;  // coincident particles: no direction, no force
-    double scale = -dEdr / r;
-    double f[3] = {scale * dx, scale * dy, scale * dz};
+    double f[3] = {term.scale * dx, term.scale * dy, term.scale * dz};
     for (int k = 0; k < 3; k++) {
         data.force[4 * i + k] += f[k];
         data.force[4 * j + k] -= f[k];
     }
     if (virial) {
-        double half = 0.5 * scale;
-        double w[6] = {half * dx * dx, half * dy * dy, half * dz * dz, half * dx * dy, half * dx * dz, half * dy * dz};
+        double w[6];
+        halfPairVirial(term.scale, dx, dy, dz, w);
         for (int k = 0; k < 6; k++) {
             data.virial[6 * i + k] += w[k];
             data.virial[6 * j + k] += w[k];
@@ -525,12 +517,8 @@ double CpuCalcCustomDensityForceKernel::finishDensities() {
         const vector<int>& order = list.getOrder();
         for (int i = 0; i < (int) order.size(); i++) {
             int k = rank[i];
-            if (!std::isfinite(rho[k]))
-                throwNotFinite("density", i, rho[k]);
             double derivative;
-            double e = expressions->embedding(sortedType[k], rho[k], sortedWeight[k], derivative);
-            if (!std::isfinite(e) || !std::isfinite(derivative))
-                throwNotFinite("embedding energy (or its derivative)", i, rho[k]);
+            checkedEmbedding(*expressions, sortedType[k], rho[k], sortedWeight[k], derivative, i);  // throws for the first
         }
     }
     return energy;
@@ -669,22 +657,10 @@ void CpuCalcCustomDensityForceKernel::computeParameterDerivatives(ContextImpl& c
         return;
     runThreads([&](int thread) {
         ThreadData& data = threadData[thread];
-        DensityExpressions& e = *data.expressions;
         data.derivatives.assign(numDerivatives, 0.0);
-        double* out = data.derivatives.data();
-        for (int k = list.first(thread); k < list.first(thread + 1); k++) {
-            e.addEmbeddingParameterDerivatives(sortedType[k], rho[k], sortedWeight[k], 1.0, out);
-            if (includeSelf)
-                e.addDensityParameterDerivatives(sortedType[k], sortedType[k], 0.0, dFdrho[k] * sortedWeight[k], out);
-        }
-        forEachPair(thread, [&](int i, int j, double dx, double dy, double dz, double r2) {
-            double r = std::sqrt(r2);
-            int ti = sortedType[i], tj = sortedType[j];
-            e.addDensityParameterDerivatives(ti, tj, r, dFdrho[i] * sortedWeight[j], out);
-            e.addDensityParameterDerivatives(tj, ti, r, dFdrho[j] * sortedWeight[i], out);
-            if (e.hasPair(ti, tj))
-                e.addPairParameterDerivatives(ti, tj, r, out);
-        });
+        addParameterDerivatives(*data.expressions, sortedType.data(), sortedWeight.data(), rho.data(), dFdrho.data(),
+                                list.first(thread), list.first(thread + 1), includeSelf, ThreadPairs{*this, thread},
+                                data.derivatives.data());
         throwIfExpressionError("CustomDensityForce (parameter derivatives)");
     });
     std::map<string, double>& out = *referenceData(context).energyParameterDerivatives;
@@ -731,16 +707,8 @@ void CpuCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& context, 
     // Half of each phi to either particle, in the threads' density buffers.
     runThreads([&](int thread) {
         ThreadData& data = threadData[thread];
-        DensityExpressions& e = *data.expressions;
         std::fill(data.rho.begin() + lists[thread].low, data.rho.begin() + lists[thread].high, 0.0);
-        forEachPair(thread, [&](int i, int j, double dx, double dy, double dz, double r2) {
-            if (e.hasPair(sortedType[i], sortedType[j])) {
-                double derivative;
-                double half = 0.5 * e.pair(sortedType[i], sortedType[j], std::sqrt(r2), derivative);
-                data.rho[i] += half;
-                data.rho[j] += half;
-            }
-        });
+        addHalfPairEnergies(*data.expressions, sortedType.data(), ThreadPairs{*this, thread}, data.rho.data());
         throwIfExpressionError("CustomDensityForce (pair function)");
     });
     energies.resize(rho.size());

@@ -1,6 +1,7 @@
 /* The CPU kernel's Verlet list: cell binning, sorting, per-thread half lists with shifts. */
 
 #include "CpuDensityNeighborList.h"
+#include "internal/NeighborSearch.h"
 #include <algorithm>
 #include <cmath>
 
@@ -24,75 +25,22 @@ struct Offset {
 const Offset forwardOffsets[13] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1}, {0, -1, 1}, {1, -1, 1},
                                    {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},  {-1, 1, 1}, {0, 1, 1},   {1, 1, 1}};
 
-// Number of cells along each axis for the given widths: no cell narrower than size, and not
-// many more cells than particles.
-void chooseCells(const double* widths, double size, int numParticles, int* cells) {
-    while (true) {
-        double total = 1;
-        for (int k = 0; k < 3; k++) {
-            cells[k] = std::max(1, (int) std::min(std::floor(widths[k] / size), 1e6));
-            total *= cells[k];
-        }
-        if (total <= 2.0 * numParticles + 8)
-            return;
-        size *= 1.25;
-    }
-}
-
 } // namespace
 
 void CpuDensityNeighborList::sortIntoCells(const vector<Vec3>& positions, const Vec3* box, double radius, bool allPairs) {
     int n = positions.size();
-    vector<int> cellOfParticle(n);
-    vector<Vec3> wrap(n, Vec3());
+    CellBinning binning;
     if (allPairs || n == 0) {
-        cells[0] = cells[1] = cells[2] = 1;
-        std::fill(cellOfParticle.begin(), cellOfParticle.end(), 0);
+        binning.cells[0] = binning.cells[1] = binning.cells[2] = 1;
+        binning.cellOfParticle.assign(n, 0);
     }
-    else if (box != NULL) {
-        // Perpendicular widths of the box: V / |cross product of the other two vectors|.
-        double volume = box[0][0] * box[1][1] * box[2][2];
-        double widths[3] = {volume / std::sqrt(box[1].cross(box[2]).dot(box[1].cross(box[2]))),
-                            volume / std::sqrt(box[0].cross(box[2]).dot(box[0].cross(box[2]))),
-                            volume / std::sqrt(box[0].cross(box[1]).dot(box[0].cross(box[1])))};
-        chooseCells(widths, radius, n, cells);
-        for (int i = 0; i < n; i++) {
-            // Fractional coordinates in OpenMM's reduced (lower triangular) box.
-            const Vec3& p = positions[i];
-            double s[3];
-            s[2] = p[2] / box[2][2];
-            s[1] = (p[1] - s[2] * box[2][1]) / box[1][1];
-            s[0] = (p[0] - s[1] * box[1][0] - s[2] * box[2][0]) / box[0][0];
-            int index = 0;
-            for (int k = 2; k >= 0; k--) {
-                double image = std::floor(s[k]);
-                wrap[i] -= box[k] * image;
-                int c = std::min(std::max((int) ((s[k] - image) * cells[k]), 0), cells[k] - 1);
-                index = index * cells[k] + c;
-            }
-            cellOfParticle[i] = index;
-        }
-    }
-    else {
-        Vec3 low = positions[0], high = positions[0];
-        for (const Vec3& p : positions)
-            for (int k = 0; k < 3; k++) {
-                low[k] = std::min(low[k], p[k]);
-                high[k] = std::max(high[k], p[k]);
-            }
-        double widths[3] = {high[0] - low[0], high[1] - low[1], high[2] - low[2]};
-        chooseCells(widths, radius, n, cells);
-        for (int i = 0; i < n; i++) {
-            int index = 0;
-            for (int k = 2; k >= 0; k--) {
-                double width = widths[k] / cells[k];
-                int c = (width > 0 ? (int) ((positions[i][k] - low[k]) / width) : 0);
-                c = std::min(std::max(c, 0), cells[k] - 1);
-                index = index * cells[k] + c;
-            }
-            cellOfParticle[i] = index;
-        }
-    }
+    else
+        binParticles(positions, box, radius, binning);  // the binning every platform shares
+    for (int k = 0; k < 3; k++)
+        cells[k] = binning.cells[k];
+    const vector<int>& cellOfParticle = binning.cellOfParticle;
+    vector<Vec3> wrap(binning.wrap);
+    wrap.resize(n, Vec3());
     // Cells in Morton (Z-curve) order, so that neighbouring cells, and the particles of a
     // neighbourhood, sit close together in memory; then a counting sort by that order.
     int numCells = cells[0] * cells[1] * cells[2];

@@ -1,7 +1,7 @@
 /* Tables of the embedding functions: grids through knots first, then uniform ones. */
 
 #include "CpuEmbeddingTables.h"
-#include "internal/KernelFunctions.h"
+#include "internal/ExpressionErrors.h"
 #include "openmm/OpenMMException.h"
 #include <algorithm>
 #include <cmath>

@@ -3,7 +3,7 @@
 
 /* Cubic Hermite tables of the embedding functions F_t(rho) over the densities in use. */
 
-#include "CpuDensityTables.h"
+#include "internal/DensityTables.h"
 #include "internal/DensityExpressions.h"
 #include <string>
 #include <vector>

@@ -14,7 +14,8 @@ namespace DensityPlugin {
 /**
  * Straightforward two-pass evaluation: a cell list gives the pairs within the cutoff;
  * pass 1 sums rho_i over them and evaluates F(rho_i), F'(rho_i); pass 2 visits the same
- * pairs for forces, the pair energy and (optionally) per-particle virials.
+ * pairs for forces, the pair energy and (optionally) per-particle virials.  The terms of a
+ * pair and the parameter derivatives are the shared ones of internal/DensityPhysics.h.
  */
 class ReferenceCalcCustomDensityForceKernel : public CalcCustomDensityForceKernel {
 public:
@@ -30,9 +31,8 @@ public:
 private:
     /** Neighbour pairs, then pass 1: rho, F and F' of every particle; returns sum_i F. */
     double computeDensities(OpenMM::ContextImpl& context);
-    /** Pass 2: forces, pair energy, virials, per-particle pair energies; returns the pair energy. */
-    double computePairTerms(std::vector<OpenMM::Vec3>* forces, std::vector<std::vector<double> >* virials,
-                            std::vector<double>* particleEnergies = NULL);
+    /** Pass 2: forces, pair energy, virials; returns the pair energy. */
+    double computePairTerms(std::vector<OpenMM::Vec3>* forces, std::vector<std::vector<double> >* virials);
     /** Energy derivatives with respect to the requested global parameters. */
     void computeParameterDerivatives(OpenMM::ContextImpl& context);
     std::unique_ptr<DensityExpressions> expressions;
@@ -41,7 +41,6 @@ private:
     bool includeSelf;
     std::vector<NeighborPair> pairs;
     std::vector<double> rho, dFdrho;
-    std::vector<double> pairDensityDerivatives;  // per pair: df_ij/dr, df_ji/dr
 };
 
 } // namespace DensityPlugin

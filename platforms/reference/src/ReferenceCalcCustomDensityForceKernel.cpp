@@ -1,7 +1,8 @@
 /* The reference CustomDensityForce kernel: cell list, pass 1 (densities), pass 2 (forces). */
 
 #include "ReferenceCalcCustomDensityForceKernel.h"
-#include "internal/KernelFunctions.h"
+#include "internal/DensityPhysics.h"
+#include "internal/ExpressionErrors.h"
 #include "openmm/OpenMMException.h"
 #include "ReferencePlatform.h"
 #include <cmath>
@@ -18,17 +19,20 @@ ReferencePlatform::PlatformData& platformData(ContextImpl& context) {
     return *reinterpret_cast<ReferencePlatform::PlatformData*>(context.getPlatformData());
 }
 
-void throwNotFinite(const char* what, int particle, double rho) {
-    std::stringstream message;
-    message << "CustomDensityForce: the " << what << " of particle " << particle << " is not finite (rho = " << rho
-            << "); check the embedding and density functions for this density";
-    throw OpenMMException(message.str());
-}
+// The pairs of the list, for the shared physics' templates (internal/DensityPhysics.h).
+struct ListedPairs {
+    const vector<NeighborPair>& pairs;
+    template <class Visit>
+    void operator()(Visit visit) const {
+        for (const NeighborPair& pair : pairs)
+            visit(pair.i, pair.j, pair.d[0], pair.d[1], pair.d[2], pair.d.dot(pair.d));
+    }
+};
 
 } // namespace
 
 void ReferenceCalcCustomDensityForceKernel::initialize(const System& system, const CustomDensityForce& force) {
-    expressions.reset(new DensityExpressions(force));
+    expressions.reset(new DensityExpressions(std::make_shared<DensityModel>(force)));
     method = force.getNonbondedMethod();
     cutoff = force.getCutoffDistance();
     includeSelf = force.getIncludeSelfDensity();
@@ -49,6 +53,7 @@ double ReferenceCalcCustomDensityForceKernel::computeDensities(ContextImpl& cont
     }
     for (int k = 0; k < (int) expressions->getParameterNames().size(); k++)
         expressions->setParameter(k, context.getParameter(expressions->getParameterNames()[k]));
+    expressions->getModel().checkParameters(expressions->getParameterValues());  // e.g. a kernel's h <= 0
     findNeighborPairs(positions, box, method == CustomDensityForce::NoCutoff ? 0.0 : cutoff, pairs);
 
     // Pass 1: rho_i = [self] m_i f_ii(0) + sum_j m_j f_ij(r_ij).
@@ -61,66 +66,42 @@ double ReferenceCalcCustomDensityForceKernel::computeDensities(ContextImpl& cont
     if (includeSelf)
         for (int i = 0; i < n; i++)
             rho[i] = m[i] * expressions->density(type[i], type[i], 0.0, derivative);
-    pairDensityDerivatives.resize(2 * pairs.size());
-    for (int p = 0; p < (int) pairs.size(); p++) {
-        const NeighborPair& pair = pairs[p];
-        int i = pair.i, j = pair.j;
-        rho[i] += m[j] * expressions->density(type[i], type[j], pair.r, pairDensityDerivatives[2 * p]);
-        rho[j] += m[i] * expressions->density(type[j], type[i], pair.r, pairDensityDerivatives[2 * p + 1]);
-    }
+    for (const NeighborPair& pair : pairs)
+        addExactPairDensity(*expressions, type[pair.i], type[pair.j], m[pair.i], m[pair.j], pair.r, rho[pair.i], rho[pair.j]);
     throwIfExpressionError("CustomDensityForce (density function)");
 
     // F(rho_i) and F'(rho_i).
     double embeddingEnergy = 0.0;
     dFdrho.resize(n);
-    for (int i = 0; i < n; i++) {
-        if (!std::isfinite(rho[i]))
-            throwNotFinite("density", i, rho[i]);
-        double energy = expressions->embedding(type[i], rho[i], m[i], dFdrho[i]);
-        if (!std::isfinite(energy) || !std::isfinite(dFdrho[i]))
-            throwNotFinite("embedding energy (or its derivative)", i, rho[i]);
-        embeddingEnergy += energy;
-    }
+    for (int i = 0; i < n; i++)
+        embeddingEnergy += checkedEmbedding(*expressions, type[i], rho[i], m[i], dFdrho[i], i);
     throwIfExpressionError("CustomDensityForce (embedding function)");
     return embeddingEnergy;
 }
 
-double ReferenceCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* forces, vector<vector<double> >* virials,
-                                                               vector<double>* particleEnergies) {
-    // Pass 2: dE/dr_ij = F'(rho_i) m_j f'_ij + F'(rho_j) m_i f'_ji + phi'_ij over the same pairs.
+double ReferenceCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* forces, vector<vector<double> >* virials) {
+    // Pass 2 over the same pairs.
     const vector<int>& type = expressions->getParticleTypeIndices();
     const vector<double>& m = expressions->getParticleWeights();
     double pairEnergy = 0.0;
     clearExpressionError();
-    for (int p = 0; p < (int) pairs.size(); p++) {
-        const NeighborPair& pair = pairs[p];
+    for (const NeighborPair& pair : pairs) {
         int i = pair.i, j = pair.j;
-        double dEdr = dFdrho[i] * m[j] * pairDensityDerivatives[2 * p] + dFdrho[j] * m[i] * pairDensityDerivatives[2 * p + 1];
-        if (expressions->hasPair(type[i], type[j])) {
-            double dphidr;
-            double phi = expressions->pair(type[i], type[j], pair.r, dphidr);
-            pairEnergy += phi;
-            dEdr += dphidr;
-            if (particleEnergies != NULL) {
-                (*particleEnergies)[i] += 0.5 * phi;
-                (*particleEnergies)[j] += 0.5 * phi;
-            }
-        }
+        PairTerm term = exactPairTerm(*expressions, type[i], type[j], m[i], m[j], dFdrho[i], dFdrho[j], pair.r);
+        pairEnergy += term.phi;
         if (pair.r == 0.0)
             continue;  // coincident particles: no direction, no force
-        double scale = -dEdr / pair.r;  // force on i is scale * d
         if (forces != NULL) {
-            Vec3 f = pair.d * scale;
+            Vec3 f = pair.d * term.scale;
             (*forces)[i] += f;
             (*forces)[j] -= f;
         }
         if (virials != NULL) {
-            // w = d (x) F_i, shared equally by i and j.
-            const Vec3& d = pair.d;
-            double w[6] = {d[0] * d[0], d[1] * d[1], d[2] * d[2], d[0] * d[1], d[0] * d[2], d[1] * d[2]};
+            double w[6];
+            halfPairVirial(term.scale, pair.d[0], pair.d[1], pair.d[2], w);
             for (int k = 0; k < 6; k++) {
-                (*virials)[i][k] += 0.5 * scale * w[k];
-                (*virials)[j][k] += 0.5 * scale * w[k];
+                (*virials)[i][k] += w[k];
+                (*virials)[j][k] += w[k];
             }
         }
     }
@@ -129,27 +110,13 @@ double ReferenceCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* for
 }
 
 void ReferenceCalcCustomDensityForceKernel::computeParameterDerivatives(ContextImpl& context) {
-    // dE/dp = sum_i [dF_i/dp + F'(rho_i) drho_i/dp] + sum_pairs dphi/dp
     int numDerivatives = expressions->getNumDerivatives();
     if (numDerivatives == 0)
         return;
-    const vector<int>& type = expressions->getParticleTypeIndices();
-    const vector<double>& m = expressions->getParticleWeights();
-    int n = rho.size();
     vector<double> derivatives(numDerivatives, 0.0);
     clearExpressionError();
-    for (int i = 0; i < n; i++) {
-        expressions->addEmbeddingParameterDerivatives(type[i], rho[i], m[i], 1.0, &derivatives[0]);
-        if (includeSelf)
-            expressions->addDensityParameterDerivatives(type[i], type[i], 0.0, dFdrho[i] * m[i], &derivatives[0]);
-    }
-    for (const NeighborPair& pair : pairs) {
-        int i = pair.i, j = pair.j;
-        expressions->addDensityParameterDerivatives(type[i], type[j], pair.r, dFdrho[i] * m[j], &derivatives[0]);
-        expressions->addDensityParameterDerivatives(type[j], type[i], pair.r, dFdrho[j] * m[i], &derivatives[0]);
-        if (expressions->hasPair(type[i], type[j]))
-            expressions->addPairParameterDerivatives(type[i], type[j], pair.r, &derivatives[0]);
-    }
+    addParameterDerivatives(*expressions, expressions->getParticleTypeIndices().data(), expressions->getParticleWeights().data(),
+                            rho.data(), dFdrho.data(), 0, rho.size(), includeSelf, ListedPairs{pairs}, derivatives.data());
     throwIfExpressionError("CustomDensityForce (parameter derivatives)");
     std::map<string, double>& out = *platformData(context).energyParameterDerivatives;
     for (int k = 0; k < numDerivatives; k++)
@@ -182,7 +149,9 @@ void ReferenceCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& con
     const vector<double>& m = expressions->getParticleWeights();
     energies.resize(rho.size());
     double derivative;
+    clearExpressionError();
     for (int i = 0; i < (int) rho.size(); i++)
         energies[i] = expressions->embedding(type[i], rho[i], m[i], derivative);
-    computePairTerms(NULL, NULL, &energies);
+    addHalfPairEnergies(*expressions, type.data(), ListedPairs{pairs}, energies.data());
+    throwIfExpressionError("CustomDensityForce (pair function)");
 }

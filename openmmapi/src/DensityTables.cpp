@@ -1,8 +1,8 @@
 /* Building and checking the CPU kernel's Hermite tables. */
 
-#include "CpuDensityTables.h"
-#include "internal/KernelFunctions.h"
-#include "LammpsSplineFunction.h"
+#include "internal/DensityTables.h"
+#include "internal/ExpressionErrors.h"
+#include "internal/PiecewiseCubicFunction.h"
 #include "lepton/Operation.h"
 #include "lepton/ParsedExpression.h"
 #include "lepton/Parser.h"
@@ -220,27 +220,6 @@ CpuDensityTables::GridCheck CpuDensityTables::tryGrid(DensityExpressions& expres
 
 namespace {
 
-// Stands in for a tabulated function while an expression is parsed only to be inspected.
-class Placeholder : public Lepton::CustomFunction {
-public:
-    explicit Placeholder(int arguments) : arguments(arguments) {
-    }
-    int getNumArguments() const override {
-        return arguments;
-    }
-    double evaluate(const double*) const override {
-        return 0.0;
-    }
-    double evaluateDerivative(const double*, const int*) const override {
-        return 0.0;
-    }
-    Lepton::CustomFunction* clone() const override {
-        return new Placeholder(arguments);
-    }
-private:
-    int arguments;
-};
-
 bool callsCustomFunction(const Lepton::ExpressionTreeNode& node) {
     if (node.getOperation().getId() == Lepton::Operation::CUSTOM)
         return true;
@@ -260,8 +239,13 @@ KnotGrid knotsOf(const OpenMM::TabulatedFunction& function) {
         if (values.size() > 1)
             knots = KnotGrid{(max - min) / (values.size() - 1), min, min, max};
     }
-    else if (const LammpsSplineFunction* l = dynamic_cast<const LammpsSplineFunction*>(&function))
-        knots = KnotGrid{l->getSpacing(), 0.0, 0.0, l->getLimit()};
+    else if (const PiecewiseCubicFunction* p = dynamic_cast<const PiecewiseCubicFunction*>(&function)) {
+        // Defined (as the table) up to where it turns zero or linear, else to its last knot.
+        double end = std::min(p->getZeroFrom(), p->getLinearFrom());
+        if (!std::isfinite(end))
+            end = p->getOrigin() + p->getNumIntervals() * p->getSpacing();
+        knots = KnotGrid{p->getSpacing(), p->getOrigin(), p->getOrigin(), end};
+    }
     return knots;
 }
 
@@ -300,45 +284,23 @@ void collectKnots(const Lepton::ExpressionTreeNode& node, const std::map<string,
 
 } // namespace
 
-vector<KnotGrid> DensityPlugin::findKnots(const CustomDensityForce& force, const vector<string>& expressions, const string& variable) {
-    std::map<string, Lepton::CustomFunction*> functions = createKernelFunctions();
+vector<KnotGrid> DensityPlugin::findKnots(const DensityModel& model, const vector<int>& functions, const string& variable) {
     std::map<string, const OpenMM::TabulatedFunction*> tables;
-    for (int i = 0; i < force.getNumTabulatedFunctions(); i++) {
-        const OpenMM::TabulatedFunction& table = force.getTabulatedFunction(i);
-        int arguments = 1;
-        if (dynamic_cast<const OpenMM::Continuous2DFunction*>(&table) != NULL || dynamic_cast<const OpenMM::Discrete2DFunction*>(&table) != NULL)
-            arguments = 2;
-        if (dynamic_cast<const OpenMM::Continuous3DFunction*>(&table) != NULL || dynamic_cast<const OpenMM::Discrete3DFunction*>(&table) != NULL)
-            arguments = 3;
-        string name = force.getTabulatedFunctionName(i);
-        if (functions.find(name) == functions.end()) {
-            functions[name] = new Placeholder(arguments);
-            tables[name] = &table;
-        }
-    }
+    for (int i = 0; i < model.getNumTables(); i++)
+        tables[model.getTableName(i)] = &model.getTable(i);
     std::map<string, double> parameters;
-    for (int i = 0; i < force.getNumGlobalParameters(); i++)
-        parameters[force.getGlobalParameterName(i)] = force.getGlobalParameterDefaultValue(i);
+    for (int i = 0; i < (int) model.getParameterNames().size(); i++)
+        parameters[model.getParameterNames()[i]] = model.getParameterDefaults()[i];
     vector<KnotGrid> found;
-    for (const string& expression : expressions) {
-        if (expression.empty())
-            continue;
-        try {
-            Lepton::ParsedExpression parsed = Lepton::Parser::parse(expression, functions);
-            collectKnots(parsed.getRootNode(), tables, parameters, variable, found);
-        }
-        catch (...) {
-            // DensityExpressions reports bad expressions
-        }
-    }
-    for (auto& entry : functions)
-        delete entry.second;
+    for (int index : functions)
+        if (index >= 0 && model.getFunction(index).defined)
+            collectKnots(model.getFunction(index).value.getRootNode(), tables, parameters, variable, found);
     return found;
 }
 
-vector<double> CpuDensityTables::findKnotSpacings(const CustomDensityForce& force, const vector<string>& expressions) {
+vector<double> CpuDensityTables::findKnotSpacings(const DensityModel& model, const vector<int>& functions) {
     vector<double> spacings;
-    for (const KnotGrid& knots : findKnots(force, expressions, "r"))
+    for (const KnotGrid& knots : findKnots(model, functions, "r"))
         spacings.push_back(knots.spacing);
     std::sort(spacings.begin(), spacings.end());
     vector<double> unique;

@@ -1,10 +1,12 @@
 #ifndef OPENMM_CPU_DENSITY_TABLES_H_
 #define OPENMM_CPU_DENSITY_TABLES_H_
 
-/* Cubic Hermite tables of the density and pair functions, with a checked error bound. */
+/* Cubic Hermite tables of the density and pair functions, with a checked error bound: built
+ * here, in the API library, so that every platform can use the same tables. */
 
-#include "CpuDensityPasses.h"
 #include "internal/DensityExpressions.h"
+#include "internal/DensityTableLayout.h"
+#include "internal/windowsExportDensity.h"
 #include <functional>
 #include <string>
 #include <vector>
@@ -17,11 +19,10 @@ struct KnotGrid {
     double spacing, origin, lo, hi;
 };
 
-/** The knots of the piecewise cubic tables (Continuous1DFunction, LammpsSplineFunction) that
- * the expressions call with an argument linear in the variable (e.g. dens(r), rphi(10*r),
- * F(rho)). */
-std::vector<KnotGrid> findKnots(const CustomDensityForce& force, const std::vector<std::string>& expressions,
-                                const std::string& variable);
+/** The knots of the piecewise cubic tables (Continuous1DFunction, PiecewiseCubicFunction) that
+ * the model's functions (indices into DensityModel::getFunction; -1 is skipped) call with an
+ * argument linear in the variable (e.g. dens(r), rphi(10*r), F(rho)). */
+OPENMM_EXPORT_DENSITY std::vector<KnotGrid> findKnots(const DensityModel& model, const std::vector<int>& functions, const std::string& variable);
 
 /**
  * Cubic Hermite coefficients of g (g(x, g') returns the value and sets the derivative) on the
@@ -31,7 +32,7 @@ std::vector<KnotGrid> findKnots(const CustomDensityForce& force, const std::vect
  * the global error scale taken over the nodes x >= globalFrom (or from a quarter of the way to
  * where g becomes identically zero, if that is sooner); place[k] says where it peaked.
  */
-void hermiteTable(const std::function<double(double, double&)>& g, double lo, double dr, int n, double lastNode,
+OPENMM_EXPORT_DENSITY void hermiteTable(const std::function<double(double, double&)>& g, double lo, double dr, int n, double lastNode,
                   double globalFrom, double* table, int stride, int slot, std::vector<double>& ratio,
                   std::vector<std::string>& place, const std::string& name);
 
@@ -60,7 +61,7 @@ void hermiteTable(const std::function<double(double, double&)>& g, double lo, do
  * an error, build() returns false and the kernel evaluates every pair exactly.  Set the environment
  * variable OPENMM_DENSITY_CPU_VERBOSE=1 to see each grid tried and its worst point.
  */
-class CpuDensityTables {
+class OPENMM_EXPORT_DENSITY CpuDensityTables {
 public:
     static constexpr double Tolerance = 1e-10;
     static constexpr int MaxIntervals = 16384;
@@ -70,12 +71,12 @@ public:
                std::string& description);
     /**
      * Knot spacings, in r, of the piecewise cubic tables (Continuous1DFunction,
-     * LammpsSplineFunction) that the given expressions call with an argument linear in r, such
+     * PiecewiseCubicFunction) that the given functions call with an argument linear in r, such
      * as dens(r) or rphi(10*r).  A grid whose nodes are the knots reproduces such a function
      * exactly, so build() tries these grids (knots every spacing / 2^k, ending at the cutoff)
      * before uniform ones.
      */
-    static std::vector<double> findKnotSpacings(const CustomDensityForce& force, const std::vector<std::string>& expressions);
+    static std::vector<double> findKnotSpacings(const DensityModel& model, const std::vector<int>& functions);
     CpuDensity::Tables getTables() const;
     size_t getMemoryBytes() const {
         return storage.capacity() * sizeof(double) + offsets.capacity() * sizeof(int);
