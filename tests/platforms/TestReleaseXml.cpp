@@ -61,7 +61,7 @@ static void evaluate(const System& system, const State& state, const string& pla
     energies[2] = context.getState(State::ParameterDerivatives, false, 1 << 2).getEnergyParameterDerivatives().at("h");
 }
 
-static void testRelease() {
+static void runTests(const string& platform) {
     ifstream systemFile(DATA + ".system.xml"), stateFile(DATA + ".state.xml");
     if (!systemFile || !stateFile)
         throw OpenMMException("cannot read " + DATA + ".system.xml / .state.xml");
@@ -72,18 +72,26 @@ static void testRelease() {
     stringstream rewritten;
     XmlSerializer::serialize<System>(system.get(), "System", rewritten);
     unique_ptr<System> again(XmlSerializer::deserialize<System>(rewritten));
-    for (const string& platform : DensityTest::testPlatforms()) {
-        cout << platform << ":" << endl;
-        double found[3], reloaded[3];
-        evaluate(*system, *state, platform, found);
+    cout << platform << ":" << endl;
+    double found[3], reloaded[3];
+    evaluate(*system, *state, platform, found);
+    if (release.count(platform + " group1") > 0) {
+        // The platform the release ran on: its numbers again, to round-off.
         check(release.at(platform + " group1"), found[0], 1e-12, "EAM-style force energy on " + platform);
         check(release.at(platform + " group2"), found[1], 1e-12, "SPH-style force energy on " + platform);
         check(release.at(platform + " dEdh"), found[2], 1e-11, "SPH-style force dE/dh on " + platform);
-        evaluate(*again, *state, platform, reloaded);
-        for (int k = 0; k < 3; k++)
-            if (reloaded[k] != found[k])
-                throw OpenMMException("the System serialized again by this build gives a different result on " + platform);
     }
+    else {
+        // A platform the release did not have: the release's Reference numbers, to this platform's tolerance.
+        double tol = DensityTest::tolerances(platform).energy;
+        check(release.at("Reference group1"), found[0], tol, "EAM-style force energy on " + platform);
+        check(release.at("Reference group2"), found[1], tol, "SPH-style force energy on " + platform);
+        check(release.at("Reference dEdh"), found[2], tol, "SPH-style force dE/dh on " + platform);
+    }
+    evaluate(*again, *state, platform, reloaded);
+    for (int k = 0; k < 3; k++)
+        if (reloaded[k] != found[k])
+            throw OpenMMException("the System serialized again by this build gives a different result on " + platform);
 }
 
-DENSITY_TEST_MAIN(testRelease)
+DENSITY_PLATFORM_TEST_MAIN(runTests)

@@ -165,15 +165,13 @@ static void testNesting(const string& platform) {
     require(fabs(evaluate("rho", fine, "", platform) - 2 * (1 + exp(-0.5))) < 1e-12, "200-deep parentheses evaluate");
 }
 
-static void testAll() {
+static void runTests(const string& platform) {
     alarm(300);  // a hang (Lepton's optimizer looping) fails the test instead of stalling ctest
     testKernelsExpanded();
     testPiecewiseCubic();
     testSharedFunctions();
-    for (const string& platform : DensityTest::testPlatforms()) {
-        testNotFiniteConstants(platform);
-        testNesting(platform);
-    }
+    testNotFiniteConstants(platform);
+    testNesting(platform);
 }
 
-DENSITY_TEST_MAIN(testAll)
+DENSITY_PLATFORM_TEST_MAIN(runTests)
