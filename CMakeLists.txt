@@ -13,7 +13,8 @@ include(GNUInstallDirs)
 option(OPENMM_DENSITY_BUILD_TESTS "Build the C++ tests" ON)
 option(OPENMM_DENSITY_BUILD_PYTHON "Build the Python wrapper (SWIG)" ON)
 option(OPENMM_DENSITY_BUILD_CPU "Build the CPU platform kernel" ON)
-option(OPENMM_DENSITY_BUILD_OPENCL "Build the OpenCL platform kernel" OFF)
+option(OPENMM_DENSITY_BUILD_OPENCL "Build the OpenCL platform kernel (skipped with a warning where OpenCL or OpenMM's OpenCL platform is missing)" ON)
+option(OPENMM_DENSITY_BUILD_CUDA "Build the CUDA platform kernel (skipped where the CUDA toolkit or OpenMM's CUDA platform is missing)" ON)
 set(OPENMM_DIR "" CACHE PATH "An OpenMM install (e.g. conda's OpenMM 8); default: the system's")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -42,6 +43,9 @@ if(OPENMM_DENSITY_BUILD_CPU AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/platforms/cp
 endif()
 if(OPENMM_DENSITY_BUILD_OPENCL AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/platforms/opencl/CMakeLists.txt")
     add_subdirectory(platforms/opencl)
+endif()
+if(OPENMM_DENSITY_BUILD_CUDA AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/platforms/cuda/CMakeLists.txt")
+    add_subdirectory(platforms/cuda)
 endif()
 
 # ---- examples, Python, tests ----

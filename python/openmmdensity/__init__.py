@@ -100,6 +100,22 @@ def cpuKernelInfo():
     return {}
 
 
+def gpuKernelInfo(platform="OpenCL"):
+    """How the GPU kernel (platform "OpenCL" or "CUDA") evaluated the CustomDensityForce it ran
+    last in this process: a dict of strings (empty if none ran), ``precision``, ``atoms``,
+    ``blocks`` (of 32 atoms), ``blockPairs`` (the 32x32 tiles each pass visits),
+    ``maxBlockPairs`` (the list's capacity) and ``deviceBytes`` (the kernel's own buffers)."""
+    import ctypes
+    for path in loadedPlugins:
+        if "Density" + platform in _os.path.basename(path):
+            library = ctypes.CDLL(path)
+            function = getattr(library, "openmmDensity%sLastKernelInfo" % platform)
+            function.restype = ctypes.c_char_p
+            text = function().decode()
+            return dict(line.split("=", 1) for line in text.splitlines() if "=" in line)
+    return {}
+
+
 def __getattr__(name):
     # Other helper modules (e.g. openmmdensity.eam) are imported on first use.
     if not name.startswith("_") and _os.path.exists(
@@ -110,4 +126,4 @@ def __getattr__(name):
 
 __all__ = ["CustomDensityForce", "isCustomDensityForce", "asCustomDensityForce",
            "findCustomDensityForces", "integrators", "reporters", "sph", "PLUGIN_DIRECTORY",
-           "loadedPlugins", "cpuKernelInfo", "__version__"]
+           "loadedPlugins", "cpuKernelInfo", "gpuKernelInfo", "__version__"]

@@ -1,0 +1,91 @@
+#ifndef OPENMM_COMMON_CALC_CUSTOM_DENSITY_FORCE_KERNEL_H_
+#define OPENMM_COMMON_CALC_CUSTOM_DENSITY_FORCE_KERNEL_H_
+
+/* The GPU kernel of CustomDensityForce, written once against OpenMM's common compute API
+ * (ComputeContext, ComputeArray, ComputeProgram): the OpenCL and CUDA factories create it. */
+
+#include "CustomDensityKernels.h"
+#include "internal/DensityExpressions.h"
+#include "openmm/common/ComputeArray.h"
+#include "openmm/common/ComputeContext.h"
+#include "openmm/common/ComputeKernel.h"
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace DensityPlugin {
+
+/**
+ * Evaluates a CustomDensityForce on a GPU (or any device of OpenMM's common compute API).
+ * One evaluation is five device passes:
+ *   1. findBlockBounds: boxes around blocks of 32 consecutive atoms (device order);
+ *   2. findBlockPairs: the block pairs closer than the cutoff (the force's own list);
+ *   3. computeDensities (pass 1): rho_i over those 32x32 tiles, fixed-point atomic sums;
+ *   4. computeEmbedding: F(rho_i), F'(rho_i) per atom, with the non-finite check;
+ *   5. computeForces (pass 2): phi' + F'_i m_j f'_ij + F'_j m_i f'_ji over the same tiles,
+ *      into OpenMM's fixed-point force buffer, energies into its energy buffer.
+ * Then one small read-back: the block-pair count (the list grows and the evaluation is
+ * repeated if it overflowed) and the first particle with a non-finite value, if any.
+ */
+class CommonCalcCustomDensityForceKernel : public CalcCustomDensityForceKernel {
+public:
+    CommonCalcCustomDensityForceKernel(std::string name, const OpenMM::Platform& platform, OpenMM::ComputeContext& cc,
+                                       const OpenMM::System& system);
+    ~CommonCalcCustomDensityForceKernel();
+    void initialize(const OpenMM::System& system, const CustomDensityForce& force) override;
+    double execute(OpenMM::ContextImpl& context, bool includeForces, bool includeEnergy) override;
+    void copyParametersToContext(OpenMM::ContextImpl& context, const CustomDensityForce& force) override;
+    void getDensities(OpenMM::ContextImpl& context, std::vector<double>& densities) override;
+    void getParticleVirials(OpenMM::ContextImpl& context, std::vector<std::vector<double> >& virials) override;
+    void getParticleEnergies(OpenMM::ContextImpl& context, std::vector<double>& energies) override;
+    /** "key=value" lines about the evaluation that ran last in this process (any context):
+     * precision, atoms, blocks, blockPairs (tiles), maxBlockPairs, deviceBytes. */
+    static std::string describeLastKernel();
+
+private:
+    class ForceInfo;
+    class ReorderListener;
+    /** Which passes an evaluation runs. */
+    enum Passes {
+        DensitiesOnly,    ///< passes 1-4 (getDensities)
+        ForcesAndEnergy,  ///< everything, into the context's buffers (execute)
+        PerParticle       ///< everything, per-particle virials and energies into our own buffers
+    };
+    /** Generate and compile the device programs (first use: every force has registered its
+     * energy-parameter derivatives by then). */
+    void compilePrograms();
+    /** The device program's source with the generated expression code put in. */
+    std::string generateSource(bool perParticle);
+    /** Types and weights in the context's current atom order. */
+    void uploadParticleParameters();
+    /** Copy changed global parameter values to the device. */
+    void updateGlobalParameters(OpenMM::ContextImpl& context);
+    /** Run the passes; grows the block-pair list and repeats on overflow; throws on bad values. */
+    void runPasses(OpenMM::ContextImpl& context, Passes passes);
+    void setBoxArguments(OpenMM::ComputeKernel& kernel, int firstIndex);
+    void throwNonFinite(const std::vector<int>& status);
+
+    OpenMM::ComputeContext& cc;
+    std::unique_ptr<DensityExpressions> expressions;  // validation, types, weights (shared model)
+    std::vector<std::string> embeddingExpressions, densityExpressions, pairExpressions;
+    std::vector<std::string> tableNames;
+    std::vector<std::unique_ptr<OpenMM::TabulatedFunction> > tables;
+    CustomDensityForce::NonbondedMethod method;
+    double cutoff;
+    bool includeSelf, compiled, hasAnalysisProgram;
+    int numAtoms, numBlocks, maxBlockPairs;
+    std::vector<double> globalValues;
+    ForceInfo* info;
+    OpenMM::ComputeArray particleType, particleWeight, rhoFixed, rho, dFdrho, blockCenter, blockHalfWidth;
+    OpenMM::ComputeArray blockPairs, status, globals, virialFixed, pairEnergyFixed, particleEnergy;
+    OpenMM::ComputeArray scratchForces, scratchEnergy;
+    std::vector<OpenMM::ComputeArray> tableArrays;
+    std::vector<std::string> tableArgumentTypes;
+    OpenMM::ComputeKernel boundsKernel, pairsKernel, densityKernel, embeddingKernel, forceKernel;
+    OpenMM::ComputeKernel analysisEmbeddingKernel, analysisForceKernel;
+    int boxArgumentsBounds, boxArgumentsPairs, boxArgumentsDensity, boxArgumentsForce, boxArgumentsAnalysisForce;
+};
+
+} // namespace DensityPlugin
+
+#endif

@@ -1,0 +1,706 @@
+/* The common-compute CustomDensityForce kernel: host side (arrays, code generation, passes). */
+
+#include "CommonCalcCustomDensityForceKernel.h"
+#include "CommonDensityKernelSources.h"
+#include "internal/KernelFunctions.h"
+#include "internal/NeighborSearch.h"
+#include "openmm/OpenMMException.h"
+#include "openmm/common/ComputeForceInfo.h"
+#include "openmm/common/ContextSelector.h"
+#include "openmm/common/ExpressionUtilities.h"
+#include "openmm/internal/ContextImpl.h"
+#include "lepton/Operation.h"
+#include "lepton/ParsedExpression.h"
+#include "lepton/Parser.h"
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+using namespace DensityPlugin;
+using namespace OpenMM;
+using std::map;
+using std::pair;
+using std::string;
+using std::stringstream;
+using std::vector;
+
+namespace {
+
+/** Threads per work group of the tile passes: one per atom of a block. */
+const int TileSize = 32;
+
+bool isZero(const Lepton::ParsedExpression& expression) {
+    const Lepton::Operation& op = expression.getRootNode().getOperation();
+    return op.getId() == Lepton::Operation::CONSTANT && dynamic_cast<const Lepton::Operation::Constant&>(op).getValue() == 0.0;
+}
+
+/** Whether the tree calls a custom function that is not one of the force's tables. */
+void findUnknownFunctions(const Lepton::ExpressionTreeNode& node, const vector<string>& tableNames, vector<string>& unknown) {
+    const Lepton::Operation& op = node.getOperation();
+    if (op.getId() == Lepton::Operation::CUSTOM &&
+        std::find(tableNames.begin(), tableNames.end(), op.getName()) == tableNames.end())
+        unknown.push_back(op.getName());
+    for (const Lepton::ExpressionTreeNode& child : node.getChildren())
+        findUnknownFunctions(child, tableNames, unknown);
+}
+
+std::mutex lastKernelMutex;
+std::string lastKernelInfo;
+
+/** Download a float or double array as doubles. */
+void downloadAsDouble(ComputeArray& array, vector<double>& values) {
+    if (array.getElementSize() == sizeof(double)) {
+        array.download(values);
+        return;
+    }
+    vector<float> floats;
+    array.download(floats);
+    values.assign(floats.begin(), floats.end());
+}
+
+} // namespace
+
+/** Tells OpenMM's atom reordering which particles this force treats alike (same type and weight). */
+class CommonCalcCustomDensityForceKernel::ForceInfo : public ComputeForceInfo {
+public:
+    explicit ForceInfo(const CustomDensityForce& force) {
+        update(force);
+    }
+    void update(const CustomDensityForce& force) {
+        type.resize(force.getNumParticles());
+        weight.resize(force.getNumParticles());
+        for (int i = 0; i < force.getNumParticles(); i++)
+            force.getParticleParameters(i, type[i], weight[i]);
+    }
+    bool areParticlesIdentical(int particle1, int particle2) override {
+        return type[particle1] == type[particle2] && weight[particle1] == weight[particle2];
+    }
+private:
+    vector<int> type;
+    vector<double> weight;
+};
+
+/** Keeps the per-particle arrays in the context's atom order when OpenMM reorders atoms. */
+class CommonCalcCustomDensityForceKernel::ReorderListener : public ComputeContext::ReorderListener {
+public:
+    explicit ReorderListener(CommonCalcCustomDensityForceKernel& owner) : owner(owner) {
+    }
+    void execute() override {
+        owner.uploadParticleParameters();
+    }
+private:
+    CommonCalcCustomDensityForceKernel& owner;
+};
+
+CommonCalcCustomDensityForceKernel::CommonCalcCustomDensityForceKernel(string name, const Platform& platform, ComputeContext& cc,
+                                                                       const System& system)
+    : CalcCustomDensityForceKernel(name, platform), cc(cc), compiled(false), hasAnalysisProgram(false), info(NULL) {
+}
+
+CommonCalcCustomDensityForceKernel::~CommonCalcCustomDensityForceKernel() {
+}
+
+void CommonCalcCustomDensityForceKernel::initialize(const System& system, const CustomDensityForce& force) {
+    ContextSelector selector(cc);
+    if (cc.getNumContexts() > 1)
+        throw OpenMMException("CustomDensityForce: the " + getPlatform().getName() +
+                              " kernel runs on one device; select a single device (DeviceIndex property)");
+    if (!cc.getSupports64BitGlobalAtomics())
+        throw OpenMMException("CustomDensityForce: the " + getPlatform().getName() +
+                              " device lacks 64-bit integer atomics, which the kernel's fixed-point sums need");
+    // The shared model checks the expressions (unknown variables, missing functions, ...)
+    // with the same messages on every platform, and gives compact types and weights.
+    expressions.reset(new DensityExpressions(force));
+    method = force.getNonbondedMethod();
+    cutoff = force.getCutoffDistance();
+    includeSelf = force.getIncludeSelfDensity();
+    numAtoms = cc.getNumAtoms();
+    numBlocks = (numAtoms + TileSize - 1) / TileSize;
+    int numTypes = expressions->getNumTypes();
+    for (int a = 0; a < numTypes; a++) {
+        embeddingExpressions.push_back(force.getEmbeddingFunction(expressions->getType(a)));
+        for (int b = 0; b < numTypes; b++) {
+            densityExpressions.push_back(force.getDensityFunction(expressions->getType(a), expressions->getType(b)));
+            pairExpressions.push_back(force.getPairFunction(expressions->getType(a), expressions->getType(b)));
+        }
+    }
+    for (int i = 0; i < force.getNumTabulatedFunctions(); i++) {
+        tableNames.push_back(force.getTabulatedFunctionName(i));
+        tables.emplace_back(force.getTabulatedFunction(i).Copy());
+    }
+    for (int i = 0; i < force.getNumGlobalParameters(); i++)
+        globalValues.push_back(force.getGlobalParameterDefaultValue(i));
+    for (int i = 0; i < force.getNumEnergyParameterDerivatives(); i++)
+        cc.addEnergyParameterDerivative(force.getEnergyParameterDerivativeName(i));
+
+    // Device arrays.  Per-particle arrays are padded to whole blocks (the tiles read them).
+    int padded = cc.getPaddedNumAtoms();
+    bool useDouble = cc.getUseDoublePrecision();
+    int realSize = useDouble ? sizeof(double) : sizeof(float);
+    int mixedSize = (useDouble || cc.getUseMixedPrecision()) ? sizeof(double) : sizeof(float);
+    particleType.initialize<int>(cc, padded, "densityParticleType");
+    particleWeight.initialize(cc, padded, realSize, "densityParticleWeight");
+    rhoFixed.initialize<long long>(cc, padded, "densityRhoFixed");
+    rho.initialize(cc, padded, mixedSize, "densityRho");
+    dFdrho.initialize(cc, padded, realSize, "densityEmbeddingDerivative");
+    blockCenter.initialize(cc, numBlocks, 4 * realSize, "densityBlockCenter");
+    blockHalfWidth.initialize(cc, numBlocks, 4 * realSize, "densityBlockHalfWidth");
+    long long allBlockPairs = (long long) numBlocks * (numBlocks + 1) / 2;
+    // A first guess for the list; it grows when an evaluation finds it too short.
+    maxBlockPairs = (int) std::min(allBlockPairs, std::max(1024LL, 48LL * numBlocks));
+    if (method == CustomDensityForce::NoCutoff)
+        maxBlockPairs = (int) std::min<long long>(allBlockPairs, std::numeric_limits<int>::max());
+    blockPairs.initialize(cc, maxBlockPairs, 2 * sizeof(int), "densityBlockPairs");
+    status.initialize<int>(cc, 5, "densityStatus");  // STATUS_SIZE (densityCommon.cc)
+    globals.initialize(cc, std::max<int>(1, globalValues.size()), realSize, "densityGlobals");
+    uploadParticleParameters();
+    info = new ForceInfo(force);
+    cc.addForce(info);
+    cc.addReorderListener(new ReorderListener(*this));
+}
+
+void CommonCalcCustomDensityForceKernel::uploadParticleParameters() {
+    // Device slot k holds the user's particle atomIndex[k]; padding slots get weight 0.
+    const vector<int>& atomIndex = cc.getAtomIndex();
+    const vector<int>& type = expressions->getParticleTypeIndices();
+    const vector<double>& weight = expressions->getParticleWeights();
+    int padded = cc.getPaddedNumAtoms();
+    vector<int> deviceType(padded, 0);
+    vector<double> deviceWeight(padded, 0.0);
+    for (int k = 0; k < numAtoms; k++) {
+        deviceType[k] = type[atomIndex[k]];
+        deviceWeight[k] = weight[atomIndex[k]];
+    }
+    particleType.upload(deviceType);
+    particleWeight.upload(deviceWeight, true);
+}
+
+void CommonCalcCustomDensityForceKernel::copyParametersToContext(ContextImpl& context, const CustomDensityForce& force) {
+    ContextSelector selector(cc);
+    if (force.getNumParticles() != numAtoms)
+        throw OpenMMException("CustomDensityForce: updateParametersInContext: the number of particles has changed");
+    expressions->updateParticles(force);
+    uploadParticleParameters();
+    info->update(force);
+    cc.invalidateMolecules(info);
+}
+
+void CommonCalcCustomDensityForceKernel::updateGlobalParameters(ContextImpl& context) {
+    bool changed = false;
+    const vector<string>& names = expressions->getParameterNames();
+    for (int i = 0; i < (int) names.size(); i++) {
+        double value = context.getParameter(names[i]);
+        if (value != globalValues[i]) {
+            globalValues[i] = value;
+            changed = true;
+        }
+    }
+    if (changed && !globalValues.empty())
+        globals.upload(globalValues, true);
+}
+
+string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
+    // The expressions are turned into device code by OpenMM's ExpressionUtilities.  Pair
+    // functions are evaluated in "real", the embedding in "mixed" (see densityEmbedding.cc).
+    // TEMPORARY ADAPTER (until the platform-neutral model lands): the trees are parsed here
+    // from the force's text; the built-in kernels (lucy2d, ...) need the model's expansion.
+    int numTypes = expressions->getNumTypes();
+    bool useDouble = cc.getUseDoublePrecision();
+    bool useMixed = cc.getUseMixedPrecision();
+    string realType = useDouble ? "double" : "float";
+    string mixedType = (useDouble || useMixed) ? "double" : "float";
+    ExpressionUtilities& utilities = cc.getExpressionUtilities();
+
+    map<string, Lepton::CustomFunction*> functions;
+    vector<const TabulatedFunction*> functionList;
+    vector<pair<string, string> > functionNames;
+    stringstream tableArgs;
+    for (int i = 0; i < (int) tables.size(); i++) {
+        functions[tableNames[i]] = utilities.getFunctionPlaceholder(*tables[i]);
+        functionList.push_back(tables[i].get());
+        string arrayName = "densityTable" + cc.intToString(i);
+        functionNames.push_back(make_pair(tableNames[i], arrayName));
+        tableArgs << ", GLOBAL const " << tableArgumentTypes[i] << "* RESTRICT " << arrayName;
+    }
+    const vector<string>& parameterNames = expressions->getParameterNames();
+    const vector<string>& derivativeNames = expressions->getDerivativeNames();
+    auto parse = [&](const string& text, const string& description) {
+        Lepton::ParsedExpression parsed = Lepton::Parser::parse(text, functions).optimize();
+        vector<string> unknown;
+        findUnknownFunctions(parsed.getRootNode(), tableNames, unknown);
+        if (!unknown.empty())
+            throw OpenMMException("CustomDensityForce: " + description + " '" + text + "' calls " + unknown[0] +
+                                  ", which the " + getPlatform().getName() + " kernel cannot evaluate yet");
+        return parsed;
+    };
+    // The built-in kernels are in the table so that parsing succeeds and the check above
+    // can name them (Lepton may also fold them into constants, which is exact).
+    map<string, Lepton::CustomFunction*> kernelFunctions = createKernelFunctions();
+    struct Owner {
+        map<string, Lepton::CustomFunction*>& owned;
+        ~Owner() {
+            for (auto& entry : owned)
+                delete entry.second;
+        }
+    } owner{kernelFunctions};
+    for (auto& entry : kernelFunctions)
+        if (functions.find(entry.first) == functions.end())
+            functions[entry.first] = entry.second;
+    map<string, string> pairVariables, embeddingVariables, selfVariables;
+    pairVariables["r"] = "r";
+    selfVariables["r"] = "0";
+    embeddingVariables["rho"] = "rho";
+    embeddingVariables["m"] = "m";
+    for (int i = 0; i < (int) parameterNames.size(); i++) {
+        string value = "globals[" + cc.intToString(i) + "]";
+        pairVariables[parameterNames[i]] = value;
+        embeddingVariables[parameterNames[i]] = value;
+        selfVariables[parameterNames[i]] = value;
+    }
+    const vector<string>& allDerivatives = cc.getEnergyParamDerivNames();
+    int numDerivatives = derivativeNames.size();
+    auto derivativeVariable = [&](int k) { return "energyDeriv" + cc.intToString(k); };
+
+    stringstream density, pairTerms, pairDerivatives, self, embedding, embeddingDerivatives;
+    string pairTypeLine = numTypes > 1 ? "const int pairType = typeI*" + cc.intToString(numTypes) + "+typeJ;\n" : "";
+    density << pairTypeLine;
+    pairTerms << pairTypeLine;  // COMPUTE_PAIR and the pair derivatives share a scope
+    for (int a = 0; a < numTypes; a++)
+        for (int b = 0; b < numTypes; b++) {
+            string condition = numTypes > 1 ? "if (pairType == " + cc.intToString(a * numTypes + b) + ") " : "";
+            string typeText = cc.intToString(expressions->getType(a)) + ", " + cc.intToString(expressions->getType(b));
+            Lepton::ParsedExpression fab = parse(densityExpressions[a * numTypes + b], "the density function of types (" + typeText + ")");
+            Lepton::ParsedExpression fba = parse(densityExpressions[b * numTypes + a], "the density function of types (" + typeText + ")");
+            map<string, Lepton::ParsedExpression> values, forces, derivs;
+            values["fij = "] = fab;
+            values["fji = "] = fba;
+            forces["dfij = "] = fab.differentiate("r").optimize();
+            forces["dfji = "] = fba.differentiate("r").optimize();
+            const string& pairText = pairExpressions[a * numTypes + b];
+            Lepton::ParsedExpression phi;
+            if (!pairText.empty()) {
+                phi = parse(pairText, "the pair function of types (" + typeText + ")");
+                forces["phi = "] = phi;
+                forces["dphi = "] = phi.differentiate("r").optimize();
+            }
+            for (int k = 0; k < numDerivatives; k++) {
+                string target = derivativeVariable(k) + " += ";
+                Lepton::ParsedExpression dfab = fab.differentiate(derivativeNames[k]).optimize();
+                Lepton::ParsedExpression dfba = fba.differentiate(derivativeNames[k]).optimize();
+                if (!isZero(dfab))
+                    derivs[target + "dFdrhoI*weightJ*"] = dfab;
+                if (!isZero(dfba))
+                    derivs[target + "(diagonal ? (real) 0 : dFdrhoJ*weightI)*"] = dfba;
+                if (!pairText.empty()) {
+                    Lepton::ParsedExpression dphi = phi.differentiate(derivativeNames[k]).optimize();
+                    if (!isZero(dphi))
+                        derivs[target + "pairShare*"] = dphi;
+                }
+            }
+            density << condition << "{\n" << utilities.createExpressions(values, pairVariables, functionList, functionNames, "dv", realType) << "}\n";
+            pairTerms << condition << "{\n" << utilities.createExpressions(forces, pairVariables, functionList, functionNames, "df", realType) << "}\n";
+            if (!derivs.empty())
+                pairDerivatives << condition << "{\n" << utilities.createExpressions(derivs, pairVariables, functionList, functionNames, "dd", realType) << "}\n";
+        }
+    for (int a = 0; a < numTypes; a++) {
+        string condition = numTypes > 1 ? "if (typeI == " + cc.intToString(a) + ") " : "";
+        string typeText = cc.intToString(expressions->getType(a));
+        Lepton::ParsedExpression F = parse(embeddingExpressions[a], "the embedding function of type " + typeText);
+        Lepton::ParsedExpression faa = parse(densityExpressions[a * numTypes + a], "the density function of types (" + typeText + ", " + typeText + ")");
+        map<string, Lepton::ParsedExpression> values, selfValue, derivs, selfDerivs;
+        values["F = "] = F;
+        values["dFdrho = "] = F.differentiate("rho").optimize();
+        selfValue["selfDensity = "] = faa;
+        for (int k = 0; k < numDerivatives; k++) {
+            Lepton::ParsedExpression dF = F.differentiate(derivativeNames[k]).optimize();
+            if (!isZero(dF))
+                derivs[derivativeVariable(k) + " += "] = dF;
+            Lepton::ParsedExpression dfaa = faa.differentiate(derivativeNames[k]).optimize();
+            if (includeSelf && !isZero(dfaa))
+                selfDerivs[derivativeVariable(k) + " += dFdrho*m*"] = dfaa;
+        }
+        self << condition << "{\n" << utilities.createExpressions(selfValue, selfVariables, functionList, functionNames, "ds", mixedType) << "}\n";
+        embedding << condition << "{\n" << utilities.createExpressions(values, embeddingVariables, functionList, functionNames, "de", mixedType) << "}\n";
+        if (!derivs.empty())
+            embeddingDerivatives << condition << "{\n" << utilities.createExpressions(derivs, embeddingVariables, functionList, functionNames, "dp", mixedType) << "}\n";
+        if (!selfDerivs.empty())
+            embeddingDerivatives << condition << "{\n" << utilities.createExpressions(selfDerivs, selfVariables, functionList, functionNames, "dq", mixedType) << "}\n";
+    }
+
+    map<string, string> replacements;
+    replacements["COMPUTE_DENSITY"] = density.str();
+    replacements["COMPUTE_PAIR"] = pairTerms.str();
+    replacements["COMPUTE_SELF_DENSITY"] = self.str();
+    replacements["COMPUTE_EMBEDDING"] = embedding.str();
+    replacements["PARAMETER_ARGS"] = tableArgs.str();
+    bool derivatives = numDerivatives > 0 && !perParticle;
+    stringstream init, save;
+    for (int k = 0; k < numDerivatives && derivatives; k++) {
+        int index = std::find(allDerivatives.begin(), allDerivatives.end(), derivativeNames[k]) - allDerivatives.begin();
+        init << "mixed " << derivativeVariable(k) << " = 0;\n";
+        save << "energyParamDerivs[GLOBAL_ID*" << allDerivatives.size() << "+" << index << "] += " << derivativeVariable(k) << ";\n";
+    }
+    replacements["ENERGY_DERIV_ARGS"] = derivatives ? ", GLOBAL mixed* RESTRICT energyParamDerivs" : "";
+    replacements["INIT_ENERGY_DERIVS"] = init.str();
+    replacements["SAVE_ENERGY_DERIVS"] = save.str();
+    string source = CommonDensityKernelSources::densityCommon + CommonDensityKernelSources::densityBlocks +
+                    CommonDensityKernelSources::densityPass + CommonDensityKernelSources::densityEmbedding +
+                    CommonDensityKernelSources::densityForcePass;
+    // The two ACCUMULATE placeholders differ per kernel: name them apart before replacing.
+    size_t embeddingStart = source.find("KERNEL void computeEmbedding");
+    size_t forceStart = source.find("KERNEL void computeForces");
+    string head = source.substr(0, embeddingStart);
+    string embeddingPart = source.substr(embeddingStart, forceStart - embeddingStart);
+    string forcePart = source.substr(forceStart);
+    map<string, string> embeddingReplacement, forceReplacement;
+    embeddingReplacement["ACCUMULATE_ENERGY_DERIVS"] = derivatives ? embeddingDerivatives.str() : "";
+    forceReplacement["ACCUMULATE_ENERGY_DERIVS"] = derivatives ? pairDerivatives.str() : "";
+    source = head + cc.replaceStrings(embeddingPart, embeddingReplacement) + cc.replaceStrings(forcePart, forceReplacement);
+    return cc.replaceStrings(source, replacements);
+}
+
+void CommonCalcCustomDensityForceKernel::compilePrograms() {
+    int padded = cc.getPaddedNumAtoms();
+    tableArrays.resize(tables.size());  // once: kernels keep references to the arrays
+    for (int i = 0; i < (int) tables.size(); i++) {
+        int width;
+        vector<float> coefficients = cc.getExpressionUtilities().computeFunctionCoefficients(*tables[i], width);
+        tableArrays[i].initialize<float>(cc, coefficients.size(), "densityTable");
+        tableArrays[i].upload(coefficients);
+        tableArgumentTypes.push_back(width > 1 ? "float" + cc.intToString(width) : "float");
+    }
+    map<string, string> defines;
+    defines["NUM_ATOMS"] = cc.intToString(numAtoms);
+    defines["PADDED_NUM_ATOMS"] = cc.intToString(padded);
+    defines["NUM_BLOCKS"] = cc.intToString(numBlocks);
+    if (method != CustomDensityForce::NoCutoff) {
+        defines["USE_CUTOFF"] = "1";
+        defines["CUTOFF"] = cc.doubleToString(cutoff);
+        defines["CUTOFF_SQUARED"] = cc.doubleToString(cutoff * cutoff);
+    }
+    if (method == CustomDensityForce::CutoffPeriodic)
+        defines["USE_PERIODIC"] = "1";
+    if (includeSelf)
+        defines["INCLUDE_SELF"] = "1";
+    ComputeProgram program = cc.compileProgram(generateSource(false), defines);
+    boundsKernel = program->createKernel("findBlockBounds");
+    pairsKernel = program->createKernel("findBlockPairs");
+    densityKernel = program->createKernel("computeDensities");
+    embeddingKernel = program->createKernel("computeEmbedding");
+    forceKernel = program->createKernel("computeForces");
+
+    bool derivatives = expressions->getNumDerivatives() > 0;
+    virialFixed.initialize<long long>(cc, 6 * padded, "densityVirials");
+    pairEnergyFixed.initialize<long long>(cc, padded, "densityPairEnergies");
+    particleEnergy.initialize(cc, padded, rho.getElementSize(), "densityParticleEnergies");
+
+    // Argument lists (the device functions' order); box arguments are set per evaluation.
+    auto addBox = [&](ComputeKernel& kernel) {
+        for (int k = 0; k < 5; k++) {
+            if (cc.getUseDoublePrecision())
+                kernel->addArg(mm_double4(0, 0, 0, 0));
+            else
+                kernel->addArg(mm_float4(0, 0, 0, 0));
+        }
+    };
+    auto addTables = [&](ComputeKernel& kernel) {
+        for (ComputeArray& table : tableArrays)
+            kernel->addArg(table);
+    };
+    boundsKernel->addArg(cc.getPosq());
+    boundsKernel->addArg(blockCenter);
+    boundsKernel->addArg(blockHalfWidth);
+    boundsKernel->addArg(status);
+    boxArgumentsBounds = 4;
+    addBox(boundsKernel);
+
+    pairsKernel->addArg(blockCenter);
+    pairsKernel->addArg(blockHalfWidth);
+    pairsKernel->addArg(blockPairs);
+    pairsKernel->addArg(status);
+    pairsKernel->addArg(maxBlockPairs);
+    boxArgumentsPairs = 5;
+    addBox(pairsKernel);
+
+    densityKernel->addArg(cc.getPosq());
+    densityKernel->addArg(particleType);
+    densityKernel->addArg(particleWeight);
+    densityKernel->addArg(blockPairs);
+    densityKernel->addArg(status);
+    densityKernel->addArg(maxBlockPairs);
+    densityKernel->addArg(rhoFixed);
+    densityKernel->addArg(globals);
+    boxArgumentsDensity = 8;
+    addBox(densityKernel);
+    addTables(densityKernel);
+
+    auto addEmbeddingArgs = [&](ComputeKernel& kernel, ArrayInterface& energy, bool withDerivatives) {
+        kernel->addArg(particleType);
+        kernel->addArg(particleWeight);
+        kernel->addArg(rhoFixed);
+        kernel->addArg(rho);
+        kernel->addArg(dFdrho);
+        kernel->addArg(status);
+        kernel->addArg(maxBlockPairs);
+        kernel->addArg(energy);
+        kernel->addArg(particleEnergy);
+        kernel->addArg(globals);
+        if (withDerivatives)
+            kernel->addArg(cc.getEnergyParamDerivBuffer());
+        addTables(kernel);
+    };
+    addEmbeddingArgs(embeddingKernel, cc.getEnergyBuffer(), derivatives);
+
+    auto addForceArgs = [&](ComputeKernel& kernel, ArrayInterface& forces, ArrayInterface& energy, bool withDerivatives) {
+        kernel->addArg(cc.getPosq());
+        kernel->addArg(particleType);
+        kernel->addArg(particleWeight);
+        kernel->addArg(blockPairs);
+        kernel->addArg(status);
+        kernel->addArg(maxBlockPairs);
+        kernel->addArg(dFdrho);
+        kernel->addArg(forces);
+        kernel->addArg(energy);
+        kernel->addArg(virialFixed);
+        kernel->addArg(pairEnergyFixed);
+        kernel->addArg(globals);
+        addBox(kernel);
+        if (withDerivatives)
+            kernel->addArg(cc.getEnergyParamDerivBuffer());
+        addTables(kernel);
+    };
+    boxArgumentsForce = 12;
+    addForceArgs(forceKernel, cc.getLongForceBuffer(), cc.getEnergyBuffer(), derivatives);
+    if (!globalValues.empty())
+        globals.upload(globalValues, true);  // the defaults; runPasses sends changes
+    compiled = true;
+}
+
+void CommonCalcCustomDensityForceKernel::setBoxArguments(ComputeKernel& kernel, int firstIndex) {
+    Vec3 a, b, c;
+    cc.getPeriodicBoxVectors(a, b, c);
+    double size[3] = {a[0], b[1], c[2]};
+    if (cc.getUseDoublePrecision()) {
+        kernel->setArg(firstIndex, mm_double4(size[0], size[1], size[2], 0));
+        kernel->setArg(firstIndex + 1, mm_double4(1 / size[0], 1 / size[1], 1 / size[2], 0));
+        kernel->setArg(firstIndex + 2, mm_double4(a[0], a[1], a[2], 0));
+        kernel->setArg(firstIndex + 3, mm_double4(b[0], b[1], b[2], 0));
+        kernel->setArg(firstIndex + 4, mm_double4(c[0], c[1], c[2], 0));
+    }
+    else {
+        kernel->setArg(firstIndex, mm_float4(size[0], size[1], size[2], 0));
+        kernel->setArg(firstIndex + 1, mm_float4(1 / size[0], 1 / size[1], 1 / size[2], 0));
+        kernel->setArg(firstIndex + 2, mm_float4(a[0], a[1], a[2], 0));
+        kernel->setArg(firstIndex + 3, mm_float4(b[0], b[1], b[2], 0));
+        kernel->setArg(firstIndex + 4, mm_float4(c[0], c[1], c[2], 0));
+    }
+}
+
+void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes passes) {
+    if (!compiled)
+        compilePrograms();
+    updateGlobalParameters(context);
+    if (passes != ForcesAndEnergy && !hasAnalysisProgram) {
+        // Densities, per-particle virials and energies: a second build of the program that
+        // also writes per-particle values, run on scratch force and energy buffers so that
+        // the context's are untouched (an integrator may reuse the forces of its last step).
+        map<string, string> defines;
+        defines["NUM_ATOMS"] = cc.intToString(numAtoms);
+        defines["PADDED_NUM_ATOMS"] = cc.intToString(cc.getPaddedNumAtoms());
+        defines["NUM_BLOCKS"] = cc.intToString(numBlocks);
+        if (method != CustomDensityForce::NoCutoff) {
+            defines["USE_CUTOFF"] = "1";
+            defines["CUTOFF"] = cc.doubleToString(cutoff);
+            defines["CUTOFF_SQUARED"] = cc.doubleToString(cutoff * cutoff);
+        }
+        if (method == CustomDensityForce::CutoffPeriodic)
+            defines["USE_PERIODIC"] = "1";
+        if (includeSelf)
+            defines["INCLUDE_SELF"] = "1";
+        defines["PER_PARTICLE_OUTPUT"] = "1";
+        defines["PER_PARTICLE_ENERGY"] = "1";
+        ComputeProgram program = cc.compileProgram(generateSource(true), defines);
+        analysisEmbeddingKernel = program->createKernel("computeEmbedding");
+        analysisForceKernel = program->createKernel("computeForces");
+        scratchForces.initialize<long long>(cc, 3 * cc.getPaddedNumAtoms(), "densityScratchForces");
+        scratchEnergy.initialize(cc, cc.getEnergyBuffer().getSize(), cc.getEnergyBuffer().getElementSize(), "densityScratchEnergy");
+        // The same argument lists as the main kernels, without energy derivatives.
+        ComputeKernel kernels[2] = {analysisEmbeddingKernel, analysisForceKernel};
+        for (int which = 0; which < 2; which++) {
+            ComputeKernel& kernel = kernels[which];
+            if (which == 0) {
+                kernel->addArg(particleType);
+                kernel->addArg(particleWeight);
+                kernel->addArg(rhoFixed);
+                kernel->addArg(rho);
+                kernel->addArg(dFdrho);
+                kernel->addArg(status);
+                kernel->addArg(maxBlockPairs);
+                kernel->addArg(scratchEnergy);
+                kernel->addArg(particleEnergy);
+                kernel->addArg(globals);
+            }
+            else {
+                kernel->addArg(cc.getPosq());
+                kernel->addArg(particleType);
+                kernel->addArg(particleWeight);
+                kernel->addArg(blockPairs);
+                kernel->addArg(status);
+                kernel->addArg(maxBlockPairs);
+                kernel->addArg(dFdrho);
+                kernel->addArg(scratchForces);
+                kernel->addArg(scratchEnergy);
+                kernel->addArg(virialFixed);
+                kernel->addArg(pairEnergyFixed);
+                kernel->addArg(globals);
+                for (int k = 0; k < 5; k++) {
+                    if (cc.getUseDoublePrecision())
+                        kernel->addArg(mm_double4(0, 0, 0, 0));
+                    else
+                        kernel->addArg(mm_float4(0, 0, 0, 0));
+                }
+            }
+            for (ComputeArray& table : tableArrays)
+                kernel->addArg(table);
+        }
+        hasAnalysisProgram = true;
+    }
+    if (method == CustomDensityForce::CutoffPeriodic) {
+        Vec3 box[3];
+        cc.getPeriodicBoxVectors(box[0], box[1], box[2]);
+        checkCutoffAgainstBox(cutoff, box);
+    }
+    setBoxArguments(boundsKernel, boxArgumentsBounds);
+    setBoxArguments(pairsKernel, boxArgumentsPairs);
+    setBoxArguments(densityKernel, boxArgumentsDensity);
+    ComputeKernel& embedding = (passes == ForcesAndEnergy ? embeddingKernel : analysisEmbeddingKernel);
+    ComputeKernel& forces = (passes == ForcesAndEnergy ? forceKernel : analysisForceKernel);
+    if (passes != DensitiesOnly)
+        setBoxArguments(forces, boxArgumentsForce);
+    // As many threads as the context's energy buffer has slots (each thread adds to its own).
+    int numThreads = std::max(TileSize, cc.getEnergyBuffer().getSize() / TileSize * TileSize);
+    long long allBlockPairs = (long long) numBlocks * (numBlocks + 1) / 2;
+    while (true) {
+        pairsKernel->setArg(4, maxBlockPairs);
+        densityKernel->setArg(5, maxBlockPairs);
+        embedding->setArg(6, maxBlockPairs);
+        forces->setArg(5, maxBlockPairs);
+        cc.clearBuffer(rhoFixed);
+        if (passes == PerParticle) {
+            cc.clearBuffer(virialFixed);
+            cc.clearBuffer(pairEnergyFixed);
+        }
+        boundsKernel->execute(numBlocks);
+        pairsKernel->execute(numThreads, TileSize);
+        densityKernel->execute(numThreads, TileSize);
+        embedding->execute(numThreads);
+        if (passes != DensitiesOnly)
+            forces->execute(numThreads, TileSize);
+        vector<int> result;
+        status.download(result);
+        if (result[0] <= maxBlockPairs) {
+            stringstream text;
+            long long bytes = 0;
+            for (ComputeArray* array : {&particleType, &particleWeight, &rhoFixed, &rho, &dFdrho, &blockCenter, &blockHalfWidth,
+                                        &blockPairs, &status, &globals, &virialFixed, &pairEnergyFixed, &particleEnergy,
+                                        &scratchForces, &scratchEnergy})
+                if (array->isInitialized())
+                    bytes += (long long) array->getSize() * array->getElementSize();
+            text << "precision=" << (cc.getUseDoublePrecision() ? "double" : cc.getUseMixedPrecision() ? "mixed" : "single")
+                 << "\natoms=" << numAtoms << "\nblocks=" << numBlocks << "\nblockPairs=" << result[0]
+                 << "\nmaxBlockPairs=" << maxBlockPairs << "\ndeviceBytes=" << bytes << "\n";
+            {
+                std::lock_guard<std::mutex> lock(lastKernelMutex);
+                lastKernelInfo = text.str();
+            }
+            throwNonFinite(result);
+            return;
+        }
+        // The list was too short: nothing was added anywhere (the passes check first).
+        maxBlockPairs = (int) std::min<long long>(allBlockPairs, (long long) (1.25 * result[0]) + TileSize);
+        blockPairs.resize(maxBlockPairs);
+    }
+}
+
+void CommonCalcCustomDensityForceKernel::throwNonFinite(const vector<int>& result) {
+    const int none = std::numeric_limits<int>::max();
+    const vector<int>& atomIndex = cc.getAtomIndex();
+    if (result[4] != none)
+        throw OpenMMException("CustomDensityForce: particle " + cc.intToString(atomIndex[result[4]]) +
+                              " has a coordinate that is not finite (NaN or infinite); the simulation has probably blown up");
+    const char* what = NULL;
+    int slot = 0;
+    if (result[1] != none) {
+        what = "density";
+        slot = 1;
+    }
+    else if (result[2] != none) {
+        what = "embedding energy (or its derivative)";
+        slot = 2;
+    }
+    else if (result[3] != none) {
+        what = "pair energy (or the force)";
+        slot = 3;
+    }
+    if (what == NULL)
+        return;
+    vector<double> values;
+    downloadAsDouble(rho, values);
+    stringstream message;
+    message << "CustomDensityForce: the " << what << " of particle " << atomIndex[result[slot]] << " is not finite (rho = "
+            << values[result[slot]] << "); check the embedding and density functions for this density";
+    if (slot == 3)
+        message.str("CustomDensityForce: a pair term of particle " + cc.intToString(atomIndex[result[slot]]) +
+                    " is not finite; check the pair and density functions at its neighbour distances");
+    throw OpenMMException(message.str());
+}
+
+double CommonCalcCustomDensityForceKernel::execute(ContextImpl& context, bool includeForces, bool includeEnergy) {
+    ContextSelector selector(cc);
+    runPasses(context, ForcesAndEnergy);
+    return 0.0;  // the energy is in the context's energy buffer
+}
+
+void CommonCalcCustomDensityForceKernel::getDensities(ContextImpl& context, vector<double>& densities) {
+    ContextSelector selector(cc);
+    runPasses(context, DensitiesOnly);
+    vector<double> values;
+    downloadAsDouble(rho, values);
+    const vector<int>& atomIndex = cc.getAtomIndex();
+    densities.resize(numAtoms);
+    for (int k = 0; k < numAtoms; k++)
+        densities[atomIndex[k]] = values[k];
+}
+
+void CommonCalcCustomDensityForceKernel::getParticleVirials(ContextImpl& context, vector<vector<double> >& virials) {
+    ContextSelector selector(cc);
+    runPasses(context, PerParticle);
+    vector<long long> values;
+    virialFixed.download(values);
+    const vector<int>& atomIndex = cc.getAtomIndex();
+    virials.assign(numAtoms, vector<double>(6, 0.0));
+    for (int k = 0; k < numAtoms; k++)
+        for (int c = 0; c < 6; c++)
+            virials[atomIndex[k]][c] = values[6 * k + c] / (double) 0x100000000LL;
+}
+
+void CommonCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& context, vector<double>& energies) {
+    ContextSelector selector(cc);
+    runPasses(context, PerParticle);
+    vector<double> embedding;
+    downloadAsDouble(particleEnergy, embedding);
+    vector<long long> pairs;
+    pairEnergyFixed.download(pairs);
+    const vector<int>& atomIndex = cc.getAtomIndex();
+    energies.resize(numAtoms);
+    for (int k = 0; k < numAtoms; k++)
+        energies[atomIndex[k]] = embedding[k] + pairs[k] / (double) 0x100000000LL;
+}
+
+string CommonCalcCustomDensityForceKernel::describeLastKernel() {
+    std::lock_guard<std::mutex> lock(lastKernelMutex);
+    return lastKernelInfo;
+}

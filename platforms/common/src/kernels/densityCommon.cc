@@ -1,0 +1,69 @@
+/*
+ * Definitions shared by the CustomDensityForce device programs (OpenMM's common compute
+ * language: the same text compiles as OpenCL and as CUDA).
+ *
+ * Sums that many threads add to (rho_i, forces, per-particle virials) are 64-bit fixed-point
+ * integers with 2^32 units per unit, as OpenMM's own force buffer: integer atomics are exact
+ * and associative, so the result does not depend on the order the threads run in.
+ */
+
+#define DENSITY_FIXED_SCALE ((mixed) 4294967296.0)
+#define DENSITY_TO_FIXED(x) ((mm_ulong) ((mm_long) ((x)*DENSITY_FIXED_SCALE)))
+#define DENSITY_FROM_FIXED(x) (((mixed) ((mm_long) (x)))/DENSITY_FIXED_SCALE)
+
+/* Atoms per block and per side of a tile. */
+#define DENSITY_TILE 32
+
+/* The smallest particle index reported in a status slot (first non-finite value). */
+#ifdef __CUDA_ARCH__
+#define DENSITY_ATOMIC_MIN(dest, value) atomicMin(dest, value)
+#else
+#define DENSITY_ATOMIC_MIN(dest, value) atomic_min(dest, value)
+#endif
+
+/* Finiteness by the exponent bits: OpenMM compiles OpenCL with -cl-fast-relaxed-math,
+ * under which isfinite() may be assumed true (or folded arbitrarily). */
+#ifdef __CUDA_ARCH__
+#define DENSITY_FLOAT_FINITE(x) ((__float_as_uint(x) & 0x7f800000U) != 0x7f800000U)
+#define DENSITY_DOUBLE_FINITE(x) ((((unsigned long long) __double_as_longlong(x)) & 0x7ff0000000000000ULL) != 0x7ff0000000000000ULL)
+#else
+#define DENSITY_FLOAT_FINITE(x) ((as_uint(x) & 0x7f800000U) != 0x7f800000U)
+#define DENSITY_DOUBLE_FINITE(x) ((as_ulong(x) & 0x7ff0000000000000UL) != 0x7ff0000000000000UL)
+#endif
+#ifdef USE_DOUBLE_PRECISION
+#define REAL_IS_FINITE(x) DENSITY_DOUBLE_FINITE(x)
+#else
+#define REAL_IS_FINITE(x) DENSITY_FLOAT_FINITE(x)
+#endif
+#if defined(USE_DOUBLE_PRECISION) || defined(USE_MIXED_PRECISION)
+#define MIXED_IS_FINITE(x) DENSITY_DOUBLE_FINITE(x)
+#else
+#define MIXED_IS_FINITE(x) DENSITY_FLOAT_FINITE(x)
+#endif
+
+/* Status slots written on the device and read back once per evaluation. */
+#define STATUS_NUM_BLOCK_PAIRS 0
+#define STATUS_BAD_DENSITY 1
+#define STATUS_BAD_EMBEDDING 2
+#define STATUS_BAD_PAIR 3
+#define STATUS_BAD_POSITION 4
+#define STATUS_SIZE 5
+#define STATUS_NONE 2147483647
+
+#ifdef USE_PERIODIC
+/* Minimum image of a displacement in OpenMM's reduced triclinic form (a along x, b in the
+ * xy plane): subtracting c, then b, then a leaves each of |dz|, |dy|, |dx| at most half of
+ * cz, by, ax, which is the nearest image whenever the cutoff is at most half of each. */
+#define DENSITY_WRAP(d) { \
+    real wrapC = floor((d).z*invBoxSize.z+(real) 0.5); \
+    (d).x -= wrapC*boxVecZ.x; (d).y -= wrapC*boxVecZ.y; (d).z -= wrapC*boxVecZ.z; \
+    real wrapB = floor((d).y*invBoxSize.y+(real) 0.5); \
+    (d).x -= wrapB*boxVecY.x; (d).y -= wrapB*boxVecY.y; \
+    real wrapA = floor((d).x*invBoxSize.x+(real) 0.5); \
+    (d).x -= wrapA*boxVecX.x; }
+#else
+#define DENSITY_WRAP(d)
+#endif
+
+/* Every program takes the box (unused without periodic boundaries). */
+#define DENSITY_BOX_ARGS real4 boxSize, real4 invBoxSize, real4 boxVecX, real4 boxVecY, real4 boxVecZ

@@ -1,0 +1,49 @@
+/* Plugin entry points of OpenMMDensityCUDA: the common kernel on OpenMM's CUDA platform. */
+
+#include "CommonCalcCustomDensityForceKernel.h"
+#include "CudaContext.h"
+#include "CudaPlatform.h"
+#include "openmm/KernelFactory.h"
+#include "openmm/OpenMMException.h"
+#include "openmm/internal/ContextImpl.h"
+#include "openmm/internal/windowsExport.h"
+
+using namespace DensityPlugin;
+using namespace OpenMM;
+
+namespace {
+
+/** Creates the common kernel on the Context's CUDA context. */
+class CudaDensityKernelFactory : public KernelFactory {
+public:
+    KernelImpl* createKernelImpl(std::string name, const Platform& platform, ContextImpl& context) const override {
+        CudaPlatform::PlatformData& data = *static_cast<CudaPlatform::PlatformData*>(context.getPlatformData());
+        if (name == CalcCustomDensityForceKernel::Name())
+            return new CommonCalcCustomDensityForceKernel(name, platform, *data.contexts[0], context.getSystem());
+        throw OpenMMException("CudaDensityKernelFactory: no kernel called '" + name + "'");
+    }
+};
+
+} // namespace
+
+extern "C" OPENMM_EXPORT void registerPlatforms() {
+}
+
+extern "C" OPENMM_EXPORT void registerKernelFactories() {
+    // OpenMM's CUDA plugin registers the platform (where a driver is present) before ours loads.
+    for (int i = 0; i < Platform::getNumPlatforms(); i++) {
+        Platform& platform = Platform::getPlatform(i);
+        if (platform.getName() == "CUDA")
+            platform.registerKernelFactory(CalcCustomDensityForceKernel::Name(), new CudaDensityKernelFactory());
+    }
+}
+
+/**
+ * Diagnostics for tests and benchmarks (find it with dlsym): "key=value" lines about the
+ * evaluation that ran last in this process, see CommonCalcCustomDensityForceKernel::describeLastKernel.
+ */
+extern "C" OPENMM_EXPORT const char* openmmDensityCUDALastKernelInfo() {
+    static std::string text;
+    text = CommonCalcCustomDensityForceKernel::describeLastKernel();
+    return text.c_str();
+}
