@@ -1,6 +1,8 @@
 /* The common-compute (GPU) kernel on OpenMM's OpenCL platform against the Reference kernel,
  * in single, mixed and double precision (OPENMM_DENSITY_TEST_PRECISION=single|mixed|double
- * limits the run to one).  On this machine OpenCL is PoCL, OpenCL's CPU code path.
+ * limits the run to one; OPENMM_DENSITY_GPU_PLATFORM=CUDA runs it on CUDA, as
+ * scripts/gpu-check does; OPENMM_DENSITY_PLUGIN_PATH overrides the build tree's plugin
+ * folder).  On this machine OpenCL is PoCL, OpenCL's CPU code path.
  *
  * Each case builds one System and compares, OpenCL against Reference: the energy, every
  * force, the densities, the per-particle virials and energies, and the energy-parameter
@@ -43,6 +45,12 @@ using namespace OpenMM;
 using namespace std;
 
 namespace {
+
+/** The platform under test: OpenCL unless OPENMM_DENSITY_GPU_PLATFORM names another. */
+string gpuPlatform() {
+    const char* name = getenv("OPENMM_DENSITY_GPU_PLATFORM");
+    return name == NULL ? "OpenCL" : name;
+}
 
 struct Tolerance {
     double energy, force;
@@ -111,7 +119,7 @@ void addParticles(Case& c, CustomDensityForce* force, int n, const Vec3& extent,
 
 unique_ptr<Context> makeContext(Case& c, VerletIntegrator& integrator, const string& platform, const string& precision) {
     map<string, string> properties;
-    if (platform == "OpenCL")
+    if (platform != "Reference")
         properties["Precision"] = precision;
     unique_ptr<Context> context(new Context(c.system, integrator, Platform::getPlatformByName(platform), properties));
     context->setPositions(c.positions);
@@ -188,7 +196,7 @@ void runCase(Case& c, const string& precision) {
     Tolerance tol = tolerance(precision, c.tables);
     VerletIntegrator integrator1(0.001), integrator2(0.001);
     unique_ptr<Context> reference = makeContext(c, integrator1, "Reference", "");
-    unique_ptr<Context> opencl = makeContext(c, integrator2, "OpenCL", precision);
+    unique_ptr<Context> opencl = makeContext(c, integrator2, gpuPlatform(), precision);
     compareStates(c, *reference, *opencl, tol, what);
     if (!c.parameter.empty()) {
         reference->setParameter(c.parameter, 1.3);
@@ -299,7 +307,7 @@ void testReordering(const string& precision) {
     for (int i = 0; i < c.system.getNumParticles(); i++)
         c.system.setParticleMass(i, 50.0);
     VerletIntegrator integrator1(0.001), integrator2(0.0005);
-    unique_ptr<Context> opencl = makeContext(c, integrator2, "OpenCL", precision);
+    unique_ptr<Context> opencl = makeContext(c, integrator2, gpuPlatform(), precision);
     opencl->setVelocitiesToTemperature(100.0, 5);
     integrator2.step(300);
     State state = opencl->getState(State::Positions);
@@ -314,7 +322,7 @@ void testFiniteDifferences() {
     Case c;
     periodicCase(c, true);
     VerletIntegrator integrator(0.001);
-    unique_ptr<Context> context = makeContext(c, integrator, "OpenCL", "double");
+    unique_ptr<Context> context = makeContext(c, integrator, gpuPlatform(), "double");
     vector<Vec3> forces = context->getState(State::Forces).getForces();
     const double delta = 1e-4;
     double worst = 0, scale = maxNorm(forces);
@@ -354,7 +362,7 @@ void testNonFinite(const string& precision) {
     c.positions[37] = Vec3(20, 20, 20);
     c.forceIndex = c.system.addForce(force);
     VerletIntegrator integrator(0.001);
-    unique_ptr<Context> context = makeContext(c, integrator, "OpenCL", precision);
+    unique_ptr<Context> context = makeContext(c, integrator, gpuPlatform(), precision);
     DensityTest::assertThrowsWith([&]() { context->getState(State::Energy); }, "particle 37", "NaN embedding energy");
     c.positions[37] = Vec3(0.2, 0.2, 0.2);
     c.positions[21][1] = numeric_limits<double>::quiet_NaN();
@@ -366,9 +374,9 @@ void testNonFinite(const string& precision) {
 void runAll() {
     bool found = false;
     for (int i = 0; i < Platform::getNumPlatforms(); i++)
-        found = found || Platform::getPlatform(i).getName() == "OpenCL";
+        found = found || Platform::getPlatform(i).getName() == gpuPlatform();
     if (!found) {
-        cout << "OpenCL platform not available: skipped" << endl;
+        cout << gpuPlatform() << " platform not available: skipped" << endl;
         return;
     }
     vector<string> precisions = {"single", "mixed", "double"};
@@ -393,4 +401,21 @@ void runAll() {
 
 } // namespace
 
-DENSITY_TEST_MAIN(runAll)
+int main() {
+    try {
+        const char* plugins = getenv("OPENMM_DENSITY_PLUGIN_PATH");  // a carried build tree
+        if (plugins != NULL) {
+            Platform::loadPluginsFromDirectory(Platform::getDefaultPluginsDirectory());
+            Platform::loadPluginsFromDirectory(plugins);
+        }
+        else
+            DensityTest::loadDensityPlugins();
+        runAll();
+    }
+    catch (const std::exception& e) {
+        cout << "exception: " << e.what() << endl;
+        return 1;
+    }
+    cout << "Done" << endl;
+    return 0;
+}

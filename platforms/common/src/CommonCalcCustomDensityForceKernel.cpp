@@ -581,7 +581,7 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
     if (passes != DensitiesOnly)
         setBoxArguments(forces, boxArgumentsForce);
     // As many threads as the context's energy buffer has slots (each thread adds to its own).
-    int numThreads = std::max(TileSize, cc.getEnergyBuffer().getSize() / TileSize * TileSize);
+    int numThreads = std::max<int>(TileSize, (int) (cc.getEnergyBuffer().getSize() / TileSize * TileSize));
     long long allBlockPairs = (long long) numBlocks * (numBlocks + 1) / 2;
     while (true) {
         pairsKernel->setArg(4, maxBlockPairs);
