@@ -5,7 +5,7 @@
  * (ComputeContext, ComputeArray, ComputeProgram): the OpenCL and CUDA factories create it. */
 
 #include "CustomDensityKernels.h"
-#include "internal/DensityExpressions.h"
+#include "internal/DensityModel.h"
 #include "openmm/common/ComputeArray.h"
 #include "openmm/common/ComputeContext.h"
 #include "openmm/common/ComputeKernel.h"
@@ -66,10 +66,7 @@ private:
     void throwNonFinite(const std::vector<int>& status);
 
     OpenMM::ComputeContext& cc;
-    std::unique_ptr<DensityExpressions> expressions;  // validation, types, weights (shared model)
-    std::vector<std::string> embeddingExpressions, densityExpressions, pairExpressions;
-    std::vector<std::string> tableNames;
-    std::vector<std::unique_ptr<OpenMM::TabulatedFunction> > tables;
+    std::shared_ptr<DensityModel> model;  // the platform-neutral model: trees, tables, particles
     CustomDensityForce::NonbondedMethod method;
     double cutoff;
     bool includeSelf, compiled, hasAnalysisProgram;
@@ -79,8 +76,9 @@ private:
     OpenMM::ComputeArray particleType, particleWeight, rhoFixed, rho, dFdrho, blockCenter, blockHalfWidth;
     OpenMM::ComputeArray blockPairs, status, globals, virialFixed, pairEnergyFixed, particleEnergy;
     OpenMM::ComputeArray scratchForces, scratchEnergy;
-    std::vector<OpenMM::ComputeArray> tableArrays;
+    std::vector<OpenMM::ComputeArray> tableArrays;  // one per table, in the model's order
     std::vector<std::string> tableArgumentTypes;
+    std::vector<bool> tableIsCubic;                  // PiecewiseCubicFunction: our own device code
     OpenMM::ComputeKernel boundsKernel, pairsKernel, densityKernel, embeddingKernel, forceKernel;
     OpenMM::ComputeKernel analysisEmbeddingKernel, analysisForceKernel;
     int boxArgumentsBounds, boxArgumentsPairs, boxArgumentsDensity, boxArgumentsForce, boxArgumentsAnalysisForce;

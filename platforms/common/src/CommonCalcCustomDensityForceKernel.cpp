@@ -2,7 +2,7 @@
 
 #include "CommonCalcCustomDensityForceKernel.h"
 #include "CommonDensityKernelSources.h"
-#include "internal/KernelFunctions.h"
+#include "internal/PiecewiseCubicFunction.h"
 #include "internal/NeighborSearch.h"
 #include "openmm/OpenMMException.h"
 #include "openmm/common/ComputeForceInfo.h"
@@ -37,16 +37,6 @@ bool isZero(const Lepton::ParsedExpression& expression) {
     return op.getId() == Lepton::Operation::CONSTANT && dynamic_cast<const Lepton::Operation::Constant&>(op).getValue() == 0.0;
 }
 
-/** Whether the tree calls a custom function that is not one of the force's tables. */
-void findUnknownFunctions(const Lepton::ExpressionTreeNode& node, const vector<string>& tableNames, vector<string>& unknown) {
-    const Lepton::Operation& op = node.getOperation();
-    if (op.getId() == Lepton::Operation::CUSTOM &&
-        std::find(tableNames.begin(), tableNames.end(), op.getName()) == tableNames.end())
-        unknown.push_back(op.getName());
-    for (const Lepton::ExpressionTreeNode& child : node.getChildren())
-        findUnknownFunctions(child, tableNames, unknown);
-}
-
 std::mutex lastKernelMutex;
 std::string lastKernelInfo;
 
@@ -59,6 +49,20 @@ void downloadAsDouble(ComputeArray& array, vector<double>& values) {
     vector<float> floats;
     array.download(floats);
     values.assign(floats.begin(), floats.end());
+}
+
+/** The calls of the named tables in a tree (value and derivative nodes), each once. */
+void findTableCalls(const Lepton::ExpressionTreeNode& node, const vector<string>& names, vector<const Lepton::ExpressionTreeNode*>& calls) {
+    const Lepton::Operation& op = node.getOperation();
+    if (op.getId() == Lepton::Operation::CUSTOM && std::find(names.begin(), names.end(), op.getName()) != names.end()) {
+        for (const Lepton::ExpressionTreeNode* known : calls)
+            if (*known == node)
+                return;
+        calls.push_back(&node);
+        return;
+    }
+    for (const Lepton::ExpressionTreeNode& child : node.getChildren())
+        findTableCalls(child, names, calls);
 }
 
 } // namespace
@@ -112,27 +116,16 @@ void CommonCalcCustomDensityForceKernel::initialize(const System& system, const 
         throw OpenMMException("CustomDensityForce: the " + getPlatform().getName() +
                               " device lacks 64-bit integer atomics, which the kernel's fixed-point sums need");
     // The shared model checks the expressions (unknown variables, missing functions, ...)
-    // with the same messages on every platform, and gives compact types and weights.
-    expressions.reset(new DensityExpressions(force));
-    method = force.getNonbondedMethod();
-    cutoff = force.getCutoffDistance();
-    includeSelf = force.getIncludeSelfDensity();
+    // with the same messages on every platform, expands the built-in kernels and gives the
+    // differentiated trees, compact types and weights.
+    model = std::make_shared<DensityModel>(force);
+    method = model->getNonbondedMethod();
+    cutoff = model->getCutoff();
+    includeSelf = model->getIncludeSelfDensity();
     numAtoms = cc.getNumAtoms();
     numBlocks = (numAtoms + TileSize - 1) / TileSize;
-    int numTypes = expressions->getNumTypes();
-    for (int a = 0; a < numTypes; a++) {
-        embeddingExpressions.push_back(force.getEmbeddingFunction(expressions->getType(a)));
-        for (int b = 0; b < numTypes; b++) {
-            densityExpressions.push_back(force.getDensityFunction(expressions->getType(a), expressions->getType(b)));
-            pairExpressions.push_back(force.getPairFunction(expressions->getType(a), expressions->getType(b)));
-        }
-    }
-    for (int i = 0; i < force.getNumTabulatedFunctions(); i++) {
-        tableNames.push_back(force.getTabulatedFunctionName(i));
-        tables.emplace_back(force.getTabulatedFunction(i).Copy());
-    }
-    for (int i = 0; i < force.getNumGlobalParameters(); i++)
-        globalValues.push_back(force.getGlobalParameterDefaultValue(i));
+    globalValues = model->getParameterDefaults();
+    model->checkParameters(globalValues);
     for (int i = 0; i < force.getNumEnergyParameterDerivatives(); i++)
         cc.addEnergyParameterDerivative(force.getEnergyParameterDerivativeName(i));
 
@@ -165,8 +158,8 @@ void CommonCalcCustomDensityForceKernel::initialize(const System& system, const 
 void CommonCalcCustomDensityForceKernel::uploadParticleParameters() {
     // Device slot k holds the user's particle atomIndex[k]; padding slots get weight 0.
     const vector<int>& atomIndex = cc.getAtomIndex();
-    const vector<int>& type = expressions->getParticleTypeIndices();
-    const vector<double>& weight = expressions->getParticleWeights();
+    const vector<int>& type = model->getParticleTypeIndices();
+    const vector<double>& weight = model->getParticleWeights();
     int padded = cc.getPaddedNumAtoms();
     vector<int> deviceType(padded, 0);
     vector<double> deviceWeight(padded, 0.0);
@@ -182,7 +175,7 @@ void CommonCalcCustomDensityForceKernel::copyParametersToContext(ContextImpl& co
     ContextSelector selector(cc);
     if (force.getNumParticles() != numAtoms)
         throw OpenMMException("CustomDensityForce: updateParametersInContext: the number of particles has changed");
-    expressions->updateParticles(force);
+    model->updateParticles(force);
     uploadParticleParameters();
     info->update(force);
     cc.invalidateMolecules(info);
@@ -190,7 +183,7 @@ void CommonCalcCustomDensityForceKernel::copyParametersToContext(ContextImpl& co
 
 void CommonCalcCustomDensityForceKernel::updateGlobalParameters(ContextImpl& context) {
     bool changed = false;
-    const vector<string>& names = expressions->getParameterNames();
+    const vector<string>& names = model->getParameterNames();
     for (int i = 0; i < (int) names.size(); i++) {
         double value = context.getParameter(names[i]);
         if (value != globalValues[i]) {
@@ -198,57 +191,80 @@ void CommonCalcCustomDensityForceKernel::updateGlobalParameters(ContextImpl& con
             changed = true;
         }
     }
-    if (changed && !globalValues.empty())
+    if (changed) {
+        model->checkParameters(globalValues);  // a built-in kernel's h must stay positive
         globals.upload(globalValues, true);
+    }
 }
 
 string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
-    // The expressions are turned into device code by OpenMM's ExpressionUtilities.  Pair
+    // The model's trees are turned into device code by OpenMM's ExpressionUtilities.  Pair
     // functions are evaluated in "real", the embedding in "mixed" (see densityEmbedding.cc).
-    // TEMPORARY ADAPTER (until the platform-neutral model lands): the trees are parsed here
-    // from the force's text; the built-in kernels (lucy2d, ...) need the model's expansion.
-    int numTypes = expressions->getNumTypes();
+    // OpenMM's six tabulated-function classes are ExpressionUtilities' own; the EAM tables
+    // (PiecewiseCubicFunction) are calls of densityCubic() (densityCommon.cc), put in for
+    // their nodes in the trees.
+    int numTypes = model->getNumTypes();
     bool useDouble = cc.getUseDoublePrecision();
     bool useMixed = cc.getUseMixedPrecision();
     string realType = useDouble ? "double" : "float";
     string mixedType = (useDouble || useMixed) ? "double" : "float";
     ExpressionUtilities& utilities = cc.getExpressionUtilities();
 
-    map<string, Lepton::CustomFunction*> functions;
     vector<const TabulatedFunction*> functionList;
     vector<pair<string, string> > functionNames;
+    vector<string> cubicNames;
+    map<string, int> cubicIndex;
     stringstream tableArgs;
-    for (int i = 0; i < (int) tables.size(); i++) {
-        functions[tableNames[i]] = utilities.getFunctionPlaceholder(*tables[i]);
-        functionList.push_back(tables[i].get());
+    for (int i = 0; i < model->getNumTables(); i++) {
         string arrayName = "densityTable" + cc.intToString(i);
-        functionNames.push_back(make_pair(tableNames[i], arrayName));
         tableArgs << ", GLOBAL const " << tableArgumentTypes[i] << "* RESTRICT " << arrayName;
-    }
-    const vector<string>& parameterNames = expressions->getParameterNames();
-    const vector<string>& derivativeNames = expressions->getDerivativeNames();
-    auto parse = [&](const string& text, const string& description) {
-        Lepton::ParsedExpression parsed = Lepton::Parser::parse(text, functions).optimize();
-        vector<string> unknown;
-        findUnknownFunctions(parsed.getRootNode(), tableNames, unknown);
-        if (!unknown.empty())
-            throw OpenMMException("CustomDensityForce: " + description + " '" + text + "' calls " + unknown[0] +
-                                  ", which the " + getPlatform().getName() + " kernel cannot evaluate yet");
-        return parsed;
-    };
-    // The built-in kernels are in the table so that parsing succeeds and the check above
-    // can name them (Lepton may also fold them into constants, which is exact).
-    map<string, Lepton::CustomFunction*> kernelFunctions = createKernelFunctions();
-    struct Owner {
-        map<string, Lepton::CustomFunction*>& owned;
-        ~Owner() {
-            for (auto& entry : owned)
-                delete entry.second;
+        if (tableIsCubic[i]) {
+            cubicNames.push_back(model->getTableName(i));
+            cubicIndex[model->getTableName(i)] = i;
         }
-    } owner{kernelFunctions};
-    for (auto& entry : kernelFunctions)
-        if (functions.find(entry.first) == functions.end())
-            functions[entry.first] = entry.second;
+        else {
+            functionList.push_back(&model->getTable(i));
+            functionNames.push_back(make_pair(model->getTableName(i), arrayName));
+        }
+    }
+    auto number = [&](double x) { return std::isfinite(x) ? cc.doubleToString(x) : string("1e30"); };
+    int blockCount = 0;
+    // Code for a set of expressions: the arguments of EAM-table calls first, then the rest.
+    auto emit = [&](const map<string, Lepton::ParsedExpression>& expressions, const map<string, string>& variables,
+                    const string& tempType) {
+        string prefix = "dx" + cc.intToString(blockCount++) + "_";
+        stringstream out;
+        vector<pair<Lepton::ExpressionTreeNode, string> > nodes;
+        for (auto& v : variables)
+            nodes.push_back(make_pair(Lepton::ExpressionTreeNode(new Lepton::Operation::Variable(v.first)), v.second));
+        vector<const Lepton::ExpressionTreeNode*> calls;
+        for (auto& e : expressions)
+            findTableCalls(e.second.getRootNode(), cubicNames, calls);
+        for (int k = 0; k < (int) calls.size(); k++) {
+            const Lepton::Operation::Custom& op = dynamic_cast<const Lepton::Operation::Custom&>(calls[k]->getOperation());
+            int table = cubicIndex[op.getName()];
+            if (op.getDerivOrder()[0] > 1)
+                throw OpenMMException("CustomDensityForce: the " + getPlatform().getName() + " kernel evaluates EAM table '" +
+                                      op.getName() + "' and its first derivative only");
+            string argument = prefix + "arg" + cc.intToString(k);
+            map<string, Lepton::ParsedExpression> argumentExpression;
+            argumentExpression[argument + " = "] = Lepton::ParsedExpression(calls[k]->getChildren()[0]);
+            out << tempType << " " << argument << ";\n{\n"
+                << utilities.createExpressions(argumentExpression, nodes, functionList, functionNames, prefix + "a" + cc.intToString(k) + "_", tempType)
+                << "}\n";
+            const PiecewiseCubicFunction& cubic = dynamic_cast<const PiecewiseCubicFunction&>(model->getTable(table));
+            stringstream call;
+            call << "densityCubic(densityTable" << table << ", " << cubic.getNumIntervals() << ", " << number(cubic.getOrigin()) << ", "
+                 << number(cubic.getInverseSpacing()) << ", " << number(cubic.getZeroFrom()) << ", " << number(cubic.getLinearFrom())
+                 << ", " << argument << ", " << (op.getDerivOrder()[0] == 1 ? "1" : "0") << ")";
+            nodes.push_back(make_pair(*calls[k], call.str()));
+        }
+        out << utilities.createExpressions(expressions, nodes, functionList, functionNames, prefix, tempType);
+        return out.str();
+    };
+
+    const vector<string>& parameterNames = model->getParameterNames();
+    const vector<string>& derivativeNames = model->getDerivativeNames();
     map<string, string> pairVariables, embeddingVariables, selfVariables;
     pairVariables["r"] = "r";
     selfVariables["r"] = "0";
@@ -271,63 +287,52 @@ string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
     for (int a = 0; a < numTypes; a++)
         for (int b = 0; b < numTypes; b++) {
             string condition = numTypes > 1 ? "if (pairType == " + cc.intToString(a * numTypes + b) + ") " : "";
-            string typeText = cc.intToString(expressions->getType(a)) + ", " + cc.intToString(expressions->getType(b));
-            Lepton::ParsedExpression fab = parse(densityExpressions[a * numTypes + b], "the density function of types (" + typeText + ")");
-            Lepton::ParsedExpression fba = parse(densityExpressions[b * numTypes + a], "the density function of types (" + typeText + ")");
+            const DensityFunction& fab = model->getDensity(a, b);
+            const DensityFunction& fba = model->getDensity(b, a);
+            const DensityFunction& phi = model->getPair(a, b);
             map<string, Lepton::ParsedExpression> values, forces, derivs;
-            values["fij = "] = fab;
-            values["fji = "] = fba;
-            forces["dfij = "] = fab.differentiate("r").optimize();
-            forces["dfji = "] = fba.differentiate("r").optimize();
-            const string& pairText = pairExpressions[a * numTypes + b];
-            Lepton::ParsedExpression phi;
-            if (!pairText.empty()) {
-                phi = parse(pairText, "the pair function of types (" + typeText + ")");
-                forces["phi = "] = phi;
-                forces["dphi = "] = phi.differentiate("r").optimize();
+            values["fij = "] = fab.value;
+            values["fji = "] = fba.value;
+            forces["dfij = "] = fab.derivative;
+            forces["dfji = "] = fba.derivative;
+            if (phi.defined) {
+                forces["phi = "] = phi.value;
+                forces["dphi = "] = phi.derivative;
             }
             for (int k = 0; k < numDerivatives; k++) {
                 string target = derivativeVariable(k) + " += ";
-                Lepton::ParsedExpression dfab = fab.differentiate(derivativeNames[k]).optimize();
-                Lepton::ParsedExpression dfba = fba.differentiate(derivativeNames[k]).optimize();
-                if (!isZero(dfab))
-                    derivs[target + "dFdrhoI*weightJ*"] = dfab;
-                if (!isZero(dfba))
-                    derivs[target + "(diagonal ? (real) 0 : dFdrhoJ*weightI)*"] = dfba;
-                if (!pairText.empty()) {
-                    Lepton::ParsedExpression dphi = phi.differentiate(derivativeNames[k]).optimize();
-                    if (!isZero(dphi))
-                        derivs[target + "pairShare*"] = dphi;
-                }
+                if (!isZero(fab.parameterDerivatives[k]))
+                    derivs[target + "dFdrhoI*weightJ*"] = fab.parameterDerivatives[k];
+                if (!isZero(fba.parameterDerivatives[k]))
+                    derivs[target + "(diagonal ? (real) 0 : dFdrhoJ*weightI)*"] = fba.parameterDerivatives[k];
+                if (phi.defined && !isZero(phi.parameterDerivatives[k]))
+                    derivs[target + "pairShare*"] = phi.parameterDerivatives[k];
             }
-            density << condition << "{\n" << utilities.createExpressions(values, pairVariables, functionList, functionNames, "dv", realType) << "}\n";
-            pairTerms << condition << "{\n" << utilities.createExpressions(forces, pairVariables, functionList, functionNames, "df", realType) << "}\n";
+            density << condition << "{\n" << emit(values, pairVariables, realType) << "}\n";
+            pairTerms << condition << "{\n" << emit(forces, pairVariables, realType) << "}\n";
             if (!derivs.empty())
-                pairDerivatives << condition << "{\n" << utilities.createExpressions(derivs, pairVariables, functionList, functionNames, "dd", realType) << "}\n";
+                pairDerivatives << condition << "{\n" << emit(derivs, pairVariables, realType) << "}\n";
         }
     for (int a = 0; a < numTypes; a++) {
         string condition = numTypes > 1 ? "if (typeI == " + cc.intToString(a) + ") " : "";
-        string typeText = cc.intToString(expressions->getType(a));
-        Lepton::ParsedExpression F = parse(embeddingExpressions[a], "the embedding function of type " + typeText);
-        Lepton::ParsedExpression faa = parse(densityExpressions[a * numTypes + a], "the density function of types (" + typeText + ", " + typeText + ")");
+        const DensityFunction& F = model->getEmbedding(a);
+        const DensityFunction& faa = model->getDensity(a, a);
         map<string, Lepton::ParsedExpression> values, selfValue, derivs, selfDerivs;
-        values["F = "] = F;
-        values["dFdrho = "] = F.differentiate("rho").optimize();
-        selfValue["selfDensity = "] = faa;
+        values["F = "] = F.value;
+        values["dFdrho = "] = F.derivative;
+        selfValue["selfDensity = "] = faa.value;
         for (int k = 0; k < numDerivatives; k++) {
-            Lepton::ParsedExpression dF = F.differentiate(derivativeNames[k]).optimize();
-            if (!isZero(dF))
-                derivs[derivativeVariable(k) + " += "] = dF;
-            Lepton::ParsedExpression dfaa = faa.differentiate(derivativeNames[k]).optimize();
-            if (includeSelf && !isZero(dfaa))
-                selfDerivs[derivativeVariable(k) + " += dFdrho*m*"] = dfaa;
+            if (!isZero(F.parameterDerivatives[k]))
+                derivs[derivativeVariable(k) + " += "] = F.parameterDerivatives[k];
+            if (includeSelf && !isZero(faa.parameterDerivatives[k]))
+                selfDerivs[derivativeVariable(k) + " += dFdrho*m*"] = faa.parameterDerivatives[k];
         }
-        self << condition << "{\n" << utilities.createExpressions(selfValue, selfVariables, functionList, functionNames, "ds", mixedType) << "}\n";
-        embedding << condition << "{\n" << utilities.createExpressions(values, embeddingVariables, functionList, functionNames, "de", mixedType) << "}\n";
+        self << condition << "{\n" << emit(selfValue, selfVariables, mixedType) << "}\n";
+        embedding << condition << "{\n" << emit(values, embeddingVariables, mixedType) << "}\n";
         if (!derivs.empty())
-            embeddingDerivatives << condition << "{\n" << utilities.createExpressions(derivs, embeddingVariables, functionList, functionNames, "dp", mixedType) << "}\n";
+            embeddingDerivatives << condition << "{\n" << emit(derivs, embeddingVariables, mixedType) << "}\n";
         if (!selfDerivs.empty())
-            embeddingDerivatives << condition << "{\n" << utilities.createExpressions(selfDerivs, selfVariables, functionList, functionNames, "dq", mixedType) << "}\n";
+            embeddingDerivatives << condition << "{\n" << emit(selfDerivs, selfVariables, mixedType) << "}\n";
     }
 
     map<string, string> replacements;
@@ -364,10 +369,20 @@ string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
 
 void CommonCalcCustomDensityForceKernel::compilePrograms() {
     int padded = cc.getPaddedNumAtoms();
-    tableArrays.resize(tables.size());  // once: kernels keep references to the arrays
-    for (int i = 0; i < (int) tables.size(); i++) {
+    tableArrays.resize(model->getNumTables());  // once: kernels keep references to the arrays
+    for (int i = 0; i < model->getNumTables(); i++) {
+        const PiecewiseCubicFunction* cubic = dynamic_cast<const PiecewiseCubicFunction*>(&model->getTable(i));
+        tableIsCubic.push_back(cubic != NULL);
+        if (cubic != NULL) {
+            // EAM tables: coefficients in "mixed" (double in mixed precision: F(rho) of a metal
+            // is a large number whose differences matter).
+            tableArrays[i].initialize(cc, cubic->getCoefficients().size(), rho.getElementSize(), "densityCubicTable");
+            tableArrays[i].upload(cubic->getCoefficients(), true);
+            tableArgumentTypes.push_back("mixed");
+            continue;
+        }
         int width;
-        vector<float> coefficients = cc.getExpressionUtilities().computeFunctionCoefficients(*tables[i], width);
+        vector<float> coefficients = cc.getExpressionUtilities().computeFunctionCoefficients(model->getTable(i), width);
         tableArrays[i].initialize<float>(cc, coefficients.size(), "densityTable");
         tableArrays[i].upload(coefficients);
         tableArgumentTypes.push_back(width > 1 ? "float" + cc.intToString(width) : "float");
@@ -392,7 +407,7 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
     embeddingKernel = program->createKernel("computeEmbedding");
     forceKernel = program->createKernel("computeForces");
 
-    bool derivatives = expressions->getNumDerivatives() > 0;
+    bool derivatives = !model->getDerivativeNames().empty();
     virialFixed.initialize<long long>(cc, 6 * padded, "densityVirials");
     pairEnergyFixed.initialize<long long>(cc, padded, "densityPairEnergies");
     particleEnergy.initialize(cc, padded, rho.getElementSize(), "densityParticleEnergies");

@@ -67,3 +67,27 @@
 
 /* Every program takes the box (unused without periodic boundaries). */
 #define DENSITY_BOX_ARGS real4 boxSize, real4 invBoxSize, real4 boxVecX, real4 boxVecY, real4 boxVecZ
+
+/* An EAM table (PiecewiseCubicFunction), as evaluatePiecewiseCubic in
+ * openmmapi/include/internal/PiecewiseCubicFunction.h: interval k holds c0..c3 in the
+ * fraction t of the interval; u = (x-origin)/dx + 1, m = int(u) held to [1, n],
+ * t = min(u-m, 1); zero from zeroFrom on; linear growth beyond linearFrom.  Returns the value
+ * (derivative = 0) or d/dx (derivative = 1). */
+DEVICE mixed densityCubic(GLOBAL const mixed* RESTRICT c, int numIntervals, mixed origin, mixed inverseSpacing,
+        mixed zeroFrom, mixed linearFrom, mixed x, int derivative) {
+    if (!(x < zeroFrom))
+        return 0;
+    mixed u = (x-origin)*inverseSpacing+1;
+    int m = (int) u;
+    m = (m < 1 ? 1 : (m > numIntervals ? numIntervals : m));
+    mixed t = u-m;
+    t = (t < 1 ? t : (mixed) 1);
+    GLOBAL const mixed* a = c+4*(m-1);
+    mixed slope = (a[1]+t*(2*a[2]+3*t*a[3]))*inverseSpacing;
+    if (derivative)
+        return slope;
+    mixed value = a[0]+t*(a[1]+t*(a[2]+t*a[3]));
+    if (x > linearFrom)
+        value += slope*(x-linearFrom);
+    return value;
+}
