@@ -37,7 +37,8 @@ set(DENSITY_SLOW_TESTS
     TestReferenceFiniteDifferences TestCpuFiniteDifferences
     TestCpuInvariances
     TestReferencePeriodic TestCpuPeriodic
-    TestCpuLargeSystem TestCpuNeighborList TestCpuTables TestCpuThreads)
+    TestCpuLargeSystem TestCpuNeighborList TestCpuTables TestCpuThreads
+    TestOpenCLDensity)
 
 function(density_test_executable name source)
     add_executable(${name} ${source})

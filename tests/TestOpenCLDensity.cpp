@@ -11,8 +11,10 @@
  * parameters) in a rectangular periodic box, a triclinic box, without cutoff, with a
  * non-periodic cutoff, OpenMM's six tabulated-function classes inside the expressions, a
  * System in which other forces use another cutoff and periodicity (and a force group), and
- * atom reordering.  Also: forces against finite differences of the OpenCL energy (double),
- * and the non-finite errors naming the particle.
+ * atom reordering; the triclinic case also with the warp-style tile passes that GPUs run
+ * (PoCL, a CPU device, gets the one-thread-per-tile passes by default).  Also: forces
+ * against finite differences of the OpenCL energy (double), and the non-finite errors
+ * naming the particle.
  *
  * Tolerances (relative energy; force error relative to the largest force), per precision:
  *  - double: 1e-9 / 1e-8.  Everything is double; the fixed-point sums (2^-32 per unit) add
@@ -34,6 +36,7 @@
 #include "openmm/System.h"
 #include "openmm/VerletIntegrator.h"
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <iostream>
 #include <limits>
@@ -153,8 +156,10 @@ void compareStates(Case& c, Context& reference, Context& opencl, const Tolerance
     State expected = reference.getState(flags, false, groups);
     State actual = opencl.getState(flags, false, groups);
     double energyError = DensityTest::relativeDifference(expected.getPotentialEnergy(), actual.getPotentialEnergy());
-    check(energyError <= tol.energy, what + ": energy " + to_string(actual.getPotentialEnergy()) + ", Reference " +
-                                     to_string(expected.getPotentialEnergy()) + " (relative error " + to_string(energyError) + ")");
+    char text[200];
+    snprintf(text, sizeof(text), ": energy %.12g, Reference %.12g (relative error %.3g)", actual.getPotentialEnergy(),
+             expected.getPotentialEnergy(), energyError);
+    check(energyError <= tol.energy, what + text);
     double scale = max(1e-30, maxNorm(expected.getForces()));
     for (int i = 0; i < (int) c.positions.size(); i++) {
         Vec3 d = actual.getForces()[i] - expected.getForces()[i];
@@ -392,6 +397,16 @@ void runAll() {
             make(c);
             runCase(c, precision);
         }
+        // A CPU device (PoCL) gets the one-thread-per-tile passes; the warp-style passes that
+        // GPUs get run here too, on the triclinic case.
+        setenv("OPENMM_DENSITY_GPU_TILES", "warp", 1);
+        {
+            Case c;
+            periodicCase(c, true);
+            c.name += ", warp-style tiles";
+            runCase(c, precision);
+        }
+        unsetenv("OPENMM_DENSITY_GPU_TILES");
         testReordering(precision);
         testNonFinite(precision);
     }

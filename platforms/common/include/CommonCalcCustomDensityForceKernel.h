@@ -56,8 +56,12 @@ private:
     void compilePrograms();
     /** The device program's source with the generated expression code put in. */
     std::string generateSource(bool perParticle);
-    /** Types and weights in the context's current atom order. */
+    /** Types and weights in the force's sorted order. */
     void uploadParticleParameters();
+    /** A new sorted order (Morton order of the current positions), uploaded. */
+    void sortAtoms(OpenMM::ContextImpl& context);
+    /** The user's index of our sorted atom k. */
+    int userIndex(int k) const;
     /** Copy changed global parameter values to the device. */
     void updateGlobalParameters(OpenMM::ContextImpl& context);
     /** Run the passes; grows the block-pair list and repeats on overflow; throws on bad values. */
@@ -70,16 +74,20 @@ private:
     CustomDensityForce::NonbondedMethod method;
     double cutoff;
     bool includeSelf, compiled, hasAnalysisProgram;
+    bool serialTiles;  // one thread per tile (devices that run a group's threads in turn)
     int numAtoms, numBlocks, maxBlockPairs;
     std::vector<double> globalValues;
+    std::vector<int> sortedToDevice;  // the context's atom index of each sorted atom
+    bool needSort;
+    int evaluationsSinceSort;
     ForceInfo* info;
     OpenMM::ComputeArray particleType, particleWeight, rhoFixed, rho, dFdrho, blockCenter, blockHalfWidth;
     OpenMM::ComputeArray blockPairs, status, globals, virialFixed, pairEnergyFixed, particleEnergy;
-    OpenMM::ComputeArray scratchForces, scratchEnergy;
+    OpenMM::ComputeArray scratchForces, scratchEnergy, sortedPositions, sortedToDeviceArray;
     std::vector<OpenMM::ComputeArray> tableArrays;  // one per table, in the model's order
     std::vector<std::string> tableArgumentTypes;
     std::vector<bool> tableIsCubic;                  // PiecewiseCubicFunction: our own device code
-    OpenMM::ComputeKernel boundsKernel, pairsKernel, densityKernel, embeddingKernel, forceKernel;
+    OpenMM::ComputeKernel gatherKernel, boundsKernel, pairsKernel, densityKernel, embeddingKernel, forceKernel;
     OpenMM::ComputeKernel analysisEmbeddingKernel, analysisForceKernel;
     int boxArgumentsBounds, boxArgumentsPairs, boxArgumentsDensity, boxArgumentsForce, boxArgumentsAnalysisForce;
 };

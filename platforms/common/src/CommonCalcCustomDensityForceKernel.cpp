@@ -13,6 +13,7 @@
 #include "lepton/ParsedExpression.h"
 #include "lepton/Parser.h"
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -93,7 +94,7 @@ public:
     explicit ReorderListener(CommonCalcCustomDensityForceKernel& owner) : owner(owner) {
     }
     void execute() override {
-        owner.uploadParticleParameters();
+        owner.needSort = true;  // our order refers to the context's: make a new one
     }
 private:
     CommonCalcCustomDensityForceKernel& owner;
@@ -101,7 +102,8 @@ private:
 
 CommonCalcCustomDensityForceKernel::CommonCalcCustomDensityForceKernel(string name, const Platform& platform, ComputeContext& cc,
                                                                        const System& system)
-    : CalcCustomDensityForceKernel(name, platform), cc(cc), compiled(false), hasAnalysisProgram(false), info(NULL) {
+    : CalcCustomDensityForceKernel(name, platform), cc(cc), compiled(false), hasAnalysisProgram(false), needSort(true),
+      evaluationsSinceSort(0), info(NULL) {
 }
 
 CommonCalcCustomDensityForceKernel::~CommonCalcCustomDensityForceKernel() {
@@ -149,6 +151,12 @@ void CommonCalcCustomDensityForceKernel::initialize(const System& system, const 
     blockPairs.initialize(cc, maxBlockPairs, 2 * sizeof(int), "densityBlockPairs");
     status.initialize<int>(cc, 5, "densityStatus");  // STATUS_SIZE (densityCommon.cc)
     globals.initialize(cc, std::max<int>(1, globalValues.size()), realSize, "densityGlobals");
+    sortedPositions.initialize(cc, padded, 4 * realSize, "densitySortedPositions");
+    sortedToDeviceArray.initialize<int>(cc, padded, "densitySortedToDevice");
+    sortedToDevice.resize(padded);
+    for (int k = 0; k < padded; k++)
+        sortedToDevice[k] = k;
+    sortedToDeviceArray.upload(sortedToDevice);
     uploadParticleParameters();
     info = new ForceInfo(force);
     cc.addForce(info);
@@ -156,19 +164,69 @@ void CommonCalcCustomDensityForceKernel::initialize(const System& system, const 
 }
 
 void CommonCalcCustomDensityForceKernel::uploadParticleParameters() {
-    // Device slot k holds the user's particle atomIndex[k]; padding slots get weight 0.
-    const vector<int>& atomIndex = cc.getAtomIndex();
+    // Sorted slot k holds the user's particle userIndex(k); padding slots get weight 0.
     const vector<int>& type = model->getParticleTypeIndices();
     const vector<double>& weight = model->getParticleWeights();
     int padded = cc.getPaddedNumAtoms();
     vector<int> deviceType(padded, 0);
     vector<double> deviceWeight(padded, 0.0);
     for (int k = 0; k < numAtoms; k++) {
-        deviceType[k] = type[atomIndex[k]];
-        deviceWeight[k] = weight[atomIndex[k]];
+        deviceType[k] = type[userIndex(k)];
+        deviceWeight[k] = weight[userIndex(k)];
     }
     particleType.upload(deviceType);
     particleWeight.upload(deviceWeight, true);
+}
+
+int CommonCalcCustomDensityForceKernel::userIndex(int k) const {
+    return cc.getAtomIndex()[sortedToDevice[k]];
+}
+
+void CommonCalcCustomDensityForceKernel::sortAtoms(ContextImpl& context) {
+    // Morton (Z-order) codes of the positions on a 1024^3 grid over their bounding box (in
+    // the box for periodic systems): consecutive atoms of this order are close in space, so
+    // the blocks of 32 are compact and few block pairs are within the cutoff.
+    vector<Vec3> positions;
+    context.getPositions(positions);
+    Vec3 box[3];
+    cc.getPeriodicBoxVectors(box[0], box[1], box[2]);
+    bool periodic = (method == CustomDensityForce::CutoffPeriodic);
+    Vec3 low(1e300, 1e300, 1e300), high(-1e300, -1e300, -1e300);
+    for (Vec3& p : positions) {
+        if (periodic)
+            for (int k = 2; k >= 0; k--)
+                p -= box[k] * std::floor(p[k] / box[k][k]);
+        for (int k = 0; k < 3; k++)
+            if (std::isfinite(p[k])) {
+                low[k] = std::min(low[k], p[k]);
+                high[k] = std::max(high[k], p[k]);
+            }
+    }
+    vector<pair<unsigned long long, int> > codes(numAtoms);
+    for (int i = 0; i < numAtoms; i++) {
+        unsigned long long code = 0;
+        int cell[3];
+        for (int k = 0; k < 3; k++) {
+            double extent = high[k] - low[k];
+            double x = (std::isfinite(positions[i][k]) && extent > 0 ? (positions[i][k] - low[k]) / extent : 0.0);
+            cell[k] = std::min(1023, std::max(0, (int) (x * 1024)));
+        }
+        for (int bit = 9; bit >= 0; bit--)
+            for (int k = 0; k < 3; k++)
+                code = (code << 1) | ((cell[k] >> bit) & 1);
+        codes[i] = std::make_pair(code, i);
+    }
+    std::sort(codes.begin(), codes.end());
+    const vector<int>& atomIndex = cc.getAtomIndex();
+    vector<int> deviceOf(numAtoms);
+    for (int d = 0; d < numAtoms; d++)
+        deviceOf[atomIndex[d]] = d;
+    for (int k = 0; k < numAtoms; k++)
+        sortedToDevice[k] = deviceOf[codes[k].second];
+    sortedToDeviceArray.upload(sortedToDevice);
+    uploadParticleParameters();
+    needSort = false;
+    evaluationsSinceSort = 0;
 }
 
 void CommonCalcCustomDensityForceKernel::copyParametersToContext(ContextImpl& context, const CustomDensityForce& force) {
@@ -353,7 +411,7 @@ string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
     replacements["SAVE_ENERGY_DERIVS"] = save.str();
     string source = CommonDensityKernelSources::densityCommon + CommonDensityKernelSources::densityBlocks +
                     CommonDensityKernelSources::densityPass + CommonDensityKernelSources::densityEmbedding +
-                    CommonDensityKernelSources::densityForcePass;
+                    CommonDensityKernelSources::densityForcePass + CommonDensityKernelSources::densityTilesSerial;
     // The two ACCUMULATE placeholders differ per kernel: name them apart before replacing.
     size_t embeddingStart = source.find("KERNEL void computeEmbedding");
     size_t forceStart = source.find("KERNEL void computeForces");
@@ -400,12 +458,21 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
         defines["USE_PERIODIC"] = "1";
     if (includeSelf)
         defines["INCLUDE_SELF"] = "1";
+    // A CPU device (PoCL) runs a work group's threads one after another: there the warp-style
+    // tile walk pays a barrier per step, and one thread per tile is faster.
+    // OPENMM_DENSITY_GPU_TILES=warp|serial overrides the choice (the tests run both on PoCL).
+    serialTiles = cc.getIsCPU();
+    const char* tiles = getenv("OPENMM_DENSITY_GPU_TILES");
+    if (tiles != NULL)
+        serialTiles = (string(tiles) == "serial");
+    string suffix = serialTiles ? "Serial" : "";
     ComputeProgram program = cc.compileProgram(generateSource(false), defines);
+    gatherKernel = program->createKernel("gatherPositions");
     boundsKernel = program->createKernel("findBlockBounds");
     pairsKernel = program->createKernel("findBlockPairs");
-    densityKernel = program->createKernel("computeDensities");
+    densityKernel = program->createKernel("computeDensities" + suffix);
     embeddingKernel = program->createKernel("computeEmbedding");
-    forceKernel = program->createKernel("computeForces");
+    forceKernel = program->createKernel("computeForces" + suffix);
 
     bool derivatives = !model->getDerivativeNames().empty();
     virialFixed.initialize<long long>(cc, 6 * padded, "densityVirials");
@@ -425,7 +492,10 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
         for (ComputeArray& table : tableArrays)
             kernel->addArg(table);
     };
-    boundsKernel->addArg(cc.getPosq());
+    gatherKernel->addArg(cc.getPosq());
+    gatherKernel->addArg(sortedToDeviceArray);
+    gatherKernel->addArg(sortedPositions);
+    boundsKernel->addArg(sortedPositions);
     boundsKernel->addArg(blockCenter);
     boundsKernel->addArg(blockHalfWidth);
     boundsKernel->addArg(status);
@@ -440,7 +510,7 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
     boxArgumentsPairs = 5;
     addBox(pairsKernel);
 
-    densityKernel->addArg(cc.getPosq());
+    densityKernel->addArg(sortedPositions);
     densityKernel->addArg(particleType);
     densityKernel->addArg(particleWeight);
     densityKernel->addArg(blockPairs);
@@ -470,7 +540,7 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
     addEmbeddingArgs(embeddingKernel, cc.getEnergyBuffer(), derivatives);
 
     auto addForceArgs = [&](ComputeKernel& kernel, ArrayInterface& forces, ArrayInterface& energy, bool withDerivatives) {
-        kernel->addArg(cc.getPosq());
+        kernel->addArg(sortedPositions);
         kernel->addArg(particleType);
         kernel->addArg(particleWeight);
         kernel->addArg(blockPairs);
@@ -478,6 +548,7 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
         kernel->addArg(maxBlockPairs);
         kernel->addArg(dFdrho);
         kernel->addArg(forces);
+        kernel->addArg(sortedToDeviceArray);
         kernel->addArg(energy);
         kernel->addArg(virialFixed);
         kernel->addArg(pairEnergyFixed);
@@ -487,7 +558,7 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
             kernel->addArg(cc.getEnergyParamDerivBuffer());
         addTables(kernel);
     };
-    boxArgumentsForce = 12;
+    boxArgumentsForce = 13;
     addForceArgs(forceKernel, cc.getLongForceBuffer(), cc.getEnergyBuffer(), derivatives);
     if (!globalValues.empty())
         globals.upload(globalValues, true);  // the defaults; runPasses sends changes
@@ -539,7 +610,7 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         defines["PER_PARTICLE_ENERGY"] = "1";
         ComputeProgram program = cc.compileProgram(generateSource(true), defines);
         analysisEmbeddingKernel = program->createKernel("computeEmbedding");
-        analysisForceKernel = program->createKernel("computeForces");
+        analysisForceKernel = program->createKernel(serialTiles ? "computeForcesSerial" : "computeForces");
         scratchForces.initialize<long long>(cc, 3 * cc.getPaddedNumAtoms(), "densityScratchForces");
         scratchEnergy.initialize(cc, cc.getEnergyBuffer().getSize(), cc.getEnergyBuffer().getElementSize(), "densityScratchEnergy");
         // The same argument lists as the main kernels, without energy derivatives.
@@ -559,7 +630,7 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
                 kernel->addArg(globals);
             }
             else {
-                kernel->addArg(cc.getPosq());
+                kernel->addArg(sortedPositions);
                 kernel->addArg(particleType);
                 kernel->addArg(particleWeight);
                 kernel->addArg(blockPairs);
@@ -567,6 +638,7 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
                 kernel->addArg(maxBlockPairs);
                 kernel->addArg(dFdrho);
                 kernel->addArg(scratchForces);
+                kernel->addArg(sortedToDeviceArray);
                 kernel->addArg(scratchEnergy);
                 kernel->addArg(virialFixed);
                 kernel->addArg(pairEnergyFixed);
@@ -588,6 +660,10 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         cc.getPeriodicBoxVectors(box[0], box[1], box[2]);
         checkCutoffAgainstBox(cutoff, box);
     }
+    // Atoms drift from their sorted neighbours slowly: a new order every 100 evaluations
+    // (a download of the positions) keeps the blocks compact.
+    if (needSort || ++evaluationsSinceSort >= 100)
+        sortAtoms(context);
     setBoxArguments(boundsKernel, boxArgumentsBounds);
     setBoxArguments(pairsKernel, boxArgumentsPairs);
     setBoxArguments(densityKernel, boxArgumentsDensity);
@@ -608,12 +684,14 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
             cc.clearBuffer(virialFixed);
             cc.clearBuffer(pairEnergyFixed);
         }
+        gatherKernel->execute(cc.getPaddedNumAtoms());
         boundsKernel->execute(numBlocks);
         pairsKernel->execute(numThreads, TileSize);
-        densityKernel->execute(numThreads, TileSize);
+        int tileGroup = serialTiles ? 1 : TileSize;
+        densityKernel->execute(numThreads, tileGroup);
         embedding->execute(numThreads);
         if (passes != DensitiesOnly)
-            forces->execute(numThreads, TileSize);
+            forces->execute(numThreads, tileGroup);
         vector<int> result;
         status.download(result);
         if (result[0] <= maxBlockPairs) {
@@ -621,10 +699,10 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
             long long bytes = 0;
             for (ComputeArray* array : {&particleType, &particleWeight, &rhoFixed, &rho, &dFdrho, &blockCenter, &blockHalfWidth,
                                         &blockPairs, &status, &globals, &virialFixed, &pairEnergyFixed, &particleEnergy,
-                                        &scratchForces, &scratchEnergy})
+                                        &scratchForces, &scratchEnergy, &sortedPositions, &sortedToDeviceArray})
                 if (array->isInitialized())
                     bytes += (long long) array->getSize() * array->getElementSize();
-            text << "precision=" << (cc.getUseDoublePrecision() ? "double" : cc.getUseMixedPrecision() ? "mixed" : "single")
+            text << "tiles=" << (serialTiles ? "serial" : "warp") << "\nprecision=" << (cc.getUseDoublePrecision() ? "double" : cc.getUseMixedPrecision() ? "mixed" : "single")
                  << "\natoms=" << numAtoms << "\nblocks=" << numBlocks << "\nblockPairs=" << result[0]
                  << "\nmaxBlockPairs=" << maxBlockPairs << "\ndeviceBytes=" << bytes << "\n";
             {
@@ -642,9 +720,8 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
 
 void CommonCalcCustomDensityForceKernel::throwNonFinite(const vector<int>& result) {
     const int none = std::numeric_limits<int>::max();
-    const vector<int>& atomIndex = cc.getAtomIndex();
     if (result[4] != none)
-        throw OpenMMException("CustomDensityForce: particle " + cc.intToString(atomIndex[result[4]]) +
+        throw OpenMMException("CustomDensityForce: particle " + cc.intToString(userIndex(result[4])) +
                               " has a coordinate that is not finite (NaN or infinite); the simulation has probably blown up");
     const char* what = NULL;
     int slot = 0;
@@ -665,10 +742,10 @@ void CommonCalcCustomDensityForceKernel::throwNonFinite(const vector<int>& resul
     vector<double> values;
     downloadAsDouble(rho, values);
     stringstream message;
-    message << "CustomDensityForce: the " << what << " of particle " << atomIndex[result[slot]] << " is not finite (rho = "
+    message << "CustomDensityForce: the " << what << " of particle " << userIndex(result[slot]) << " is not finite (rho = "
             << values[result[slot]] << "); check the embedding and density functions for this density";
     if (slot == 3)
-        message.str("CustomDensityForce: a pair term of particle " + cc.intToString(atomIndex[result[slot]]) +
+        message.str("CustomDensityForce: a pair term of particle " + cc.intToString(userIndex(result[slot])) +
                     " is not finite; check the pair and density functions at its neighbour distances");
     throw OpenMMException(message.str());
 }
@@ -684,10 +761,9 @@ void CommonCalcCustomDensityForceKernel::getDensities(ContextImpl& context, vect
     runPasses(context, DensitiesOnly);
     vector<double> values;
     downloadAsDouble(rho, values);
-    const vector<int>& atomIndex = cc.getAtomIndex();
     densities.resize(numAtoms);
     for (int k = 0; k < numAtoms; k++)
-        densities[atomIndex[k]] = values[k];
+        densities[userIndex(k)] = values[k];
 }
 
 void CommonCalcCustomDensityForceKernel::getParticleVirials(ContextImpl& context, vector<vector<double> >& virials) {
@@ -695,11 +771,10 @@ void CommonCalcCustomDensityForceKernel::getParticleVirials(ContextImpl& context
     runPasses(context, PerParticle);
     vector<long long> values;
     virialFixed.download(values);
-    const vector<int>& atomIndex = cc.getAtomIndex();
     virials.assign(numAtoms, vector<double>(6, 0.0));
     for (int k = 0; k < numAtoms; k++)
         for (int c = 0; c < 6; c++)
-            virials[atomIndex[k]][c] = values[6 * k + c] / (double) 0x100000000LL;
+            virials[userIndex(k)][c] = values[6 * k + c] / (double) 0x100000000LL;
 }
 
 void CommonCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& context, vector<double>& energies) {
@@ -709,10 +784,9 @@ void CommonCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& contex
     downloadAsDouble(particleEnergy, embedding);
     vector<long long> pairs;
     pairEnergyFixed.download(pairs);
-    const vector<int>& atomIndex = cc.getAtomIndex();
     energies.resize(numAtoms);
     for (int k = 0; k < numAtoms; k++)
-        energies[atomIndex[k]] = embedding[k] + pairs[k] / (double) 0x100000000LL;
+        energies[userIndex(k)] = embedding[k] + pairs[k] / (double) 0x100000000LL;
 }
 
 string CommonCalcCustomDensityForceKernel::describeLastKernel() {

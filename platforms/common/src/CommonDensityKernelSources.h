@@ -15,6 +15,7 @@ public:
     static const std::string densityPass;
     static const std::string densityEmbedding;
     static const std::string densityForcePass;
+    static const std::string densityTilesSerial;
 };
 
 } // namespace DensityPlugin

@@ -1,6 +1,6 @@
 /*
- * The force's own neighbour search: blocks of DENSITY_TILE consecutive atoms (in the
- * context's atom order, which OpenMM sorts spatially when it reorders atoms), their bounding
+ * The force's own neighbour search: blocks of DENSITY_TILE consecutive atoms (in the force's
+ * own spatial order, below), their bounding
  * boxes, and the list of block pairs whose boxes come closer than the cutoff.
  *
  * Why not OpenMM's NonbondedUtilities: its interaction list is shared by every force in the
@@ -9,6 +9,15 @@
  * non-periodic CustomNonbondedForce, or none at all).  Building its own blocks keeps the
  * force self-contained at the cost of one small extra pass.
  */
+
+/* The force's own atom order (a Morton order the host recomputes now and then): OpenMM sorts
+ * its atoms only for forces that use its neighbour list, so without one the context's order
+ * may be the user's, in which 32 consecutive atoms can be anywhere.  Copied every evaluation. */
+KERNEL void gatherPositions(GLOBAL const real4* RESTRICT posq, GLOBAL const int* RESTRICT sortedToDevice,
+        GLOBAL real4* RESTRICT sortedPos) {
+    for (int k = GLOBAL_ID; k < PADDED_NUM_ATOMS; k += GLOBAL_SIZE)
+        sortedPos[k] = posq[sortedToDevice[k]];
+}
 
 /* One thread per block: the box around the block's atoms, each taken at its image nearest
  * the block's first atom.  Thread 0 also resets the status slots for this evaluation. */

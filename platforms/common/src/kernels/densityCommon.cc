@@ -8,7 +8,8 @@
  */
 
 #define DENSITY_FIXED_SCALE ((mixed) 4294967296.0)
-#define DENSITY_TO_FIXED(x) ((mm_ulong) ((mm_long) ((x)*DENSITY_FIXED_SCALE)))
+/* Rounded to nearest (a plain cast truncates: a bias of half a unit per add). */
+#define DENSITY_TO_FIXED(x) ((mm_ulong) ((mm_long) ((x)*DENSITY_FIXED_SCALE+((x) < 0 ? (mixed) -0.5 : (mixed) 0.5))))
 #define DENSITY_FROM_FIXED(x) (((mixed) ((mm_long) (x)))/DENSITY_FIXED_SCALE)
 
 /* Atoms per block and per side of a tile. */

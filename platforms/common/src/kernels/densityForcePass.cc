@@ -3,14 +3,15 @@
  *     dE/dr_ij = F'(rho_i) m_j f'_ij(r) + F'(rho_j) m_i f'_ji(r) + phi'_ij(r),
  * force on i = dE/dr_ij (r_j - r_i)/r_ij, and the opposite on j; the pair energy phi goes to
  * the energy buffer.  The tile walk is pass 1's (see densityPass.cc).  Forces go into
- * OpenMM's fixed-point force buffer (x, y, z planes of PADDED_NUM_ATOMS each).
+ * OpenMM's fixed-point force buffer (x, y, z planes of PADDED_NUM_ATOMS each, at the
+ * context's index sortedToDevice[i] of our sorted atom i).
  * With PER_PARTICLE_OUTPUT (getParticleVirials, getParticleEnergies) each atom also gets
  * half of every pair's virial d (x) F and half of its phi, in fixed point.
  */
 KERNEL void computeForces(GLOBAL const real4* RESTRICT posq, GLOBAL const int* RESTRICT particleType,
         GLOBAL const real* RESTRICT particleWeight, GLOBAL const int2* RESTRICT blockPairs,
         GLOBAL int* RESTRICT status, int maxBlockPairs, GLOBAL const real* RESTRICT dFdrho,
-        GLOBAL mm_ulong* RESTRICT forceBuffer, GLOBAL mixed* RESTRICT energyBuffer,
+        GLOBAL mm_ulong* RESTRICT forceBuffer, GLOBAL const int* RESTRICT sortedToDevice, GLOBAL mixed* RESTRICT energyBuffer,
         GLOBAL mm_ulong* RESTRICT virialFixed, GLOBAL mm_ulong* RESTRICT pairEnergyFixed,
         GLOBAL const real* RESTRICT globals, DENSITY_BOX_ARGS ENERGY_DERIV_ARGS PARAMETER_ARGS) {
     LOCAL real4 posY[DENSITY_TILE];
@@ -104,9 +105,9 @@ KERNEL void computeForces(GLOBAL const real4* RESTRICT posq, GLOBAL const int* R
             DENSITY_ATOMIC_MIN(&status[STATUS_BAD_PAIR], i);
         SYNC_THREADS;
         if (i < NUM_ATOMS) {
-            ATOMIC_ADD(&forceBuffer[i], DENSITY_TO_FIXED(forceI.x));
-            ATOMIC_ADD(&forceBuffer[i+PADDED_NUM_ATOMS], DENSITY_TO_FIXED(forceI.y));
-            ATOMIC_ADD(&forceBuffer[i+2*PADDED_NUM_ATOMS], DENSITY_TO_FIXED(forceI.z));
+            ATOMIC_ADD(&forceBuffer[sortedToDevice[i]], DENSITY_TO_FIXED(forceI.x));
+            ATOMIC_ADD(&forceBuffer[sortedToDevice[i]+PADDED_NUM_ATOMS], DENSITY_TO_FIXED(forceI.y));
+            ATOMIC_ADD(&forceBuffer[sortedToDevice[i]+2*PADDED_NUM_ATOMS], DENSITY_TO_FIXED(forceI.z));
 #ifdef PER_PARTICLE_OUTPUT
             for (int c = 0; c < 6; c++)
                 ATOMIC_ADD(&virialFixed[6*i+c], DENSITY_TO_FIXED(virialI[c]));
@@ -114,9 +115,9 @@ KERNEL void computeForces(GLOBAL const real4* RESTRICT posq, GLOBAL const int* R
 #endif
         }
         if (!diagonal && jLoad < NUM_ATOMS) {
-            ATOMIC_ADD(&forceBuffer[jLoad], DENSITY_TO_FIXED(forceY[k].x));
-            ATOMIC_ADD(&forceBuffer[jLoad+PADDED_NUM_ATOMS], DENSITY_TO_FIXED(forceY[k].y));
-            ATOMIC_ADD(&forceBuffer[jLoad+2*PADDED_NUM_ATOMS], DENSITY_TO_FIXED(forceY[k].z));
+            ATOMIC_ADD(&forceBuffer[sortedToDevice[jLoad]], DENSITY_TO_FIXED(forceY[k].x));
+            ATOMIC_ADD(&forceBuffer[sortedToDevice[jLoad]+PADDED_NUM_ATOMS], DENSITY_TO_FIXED(forceY[k].y));
+            ATOMIC_ADD(&forceBuffer[sortedToDevice[jLoad]+2*PADDED_NUM_ATOMS], DENSITY_TO_FIXED(forceY[k].z));
 #ifdef PER_PARTICLE_OUTPUT
             for (int c = 0; c < 6; c++)
                 ATOMIC_ADD(&virialFixed[6*jLoad+c], DENSITY_TO_FIXED(virialY[6*k+c]));
