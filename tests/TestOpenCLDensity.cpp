@@ -17,8 +17,8 @@
  * naming the particle.
  *
  * Tolerances (relative energy; force error relative to the largest force), per precision:
- *  - double: 1e-9 / 1e-8.  Everything is double; the fixed-point sums (2^-32 per unit) add
- *    about 1e-10 absolute per atom.  Tabulated functions: 2e-6 / 2e-6, because OpenMM keeps
+ *  - double: 1e-9 / 1e-8.  Everything is double; the fixed-point sums (rho 2^-40, forces
+ *    OpenMM's 2^-32 per unit) add about 1e-12 / 1e-10 absolute per atom.  Tabulated functions: 2e-6 / 2e-6, because OpenMM keeps
  *    table coefficients as float on every precision.
  *  - mixed: 2e-5 / 5e-5.  Positions and pair terms are float (about 1e-7 relative each; the
  *    energy is a sum of N terms of either sign); F(rho) and the energy sums are double.
@@ -343,9 +343,9 @@ void testFiniteDifferences() {
             worst = max(worst, fabs(-(plus - minus) / (2 * delta) - forces[i][k]) / scale);
         }
     // Central differences: error ~ delta^2 f''' (1e-8) plus the energy's resolution over
-    // delta: rho_i is summed in fixed point (2^-32 per unit, truncated per tile), which moves
-    // E by up to ~N |F'| 1e-9 between the two evaluations: ~1e-7 / 1e-4 of a force ~1e2.
-    check(worst < 1e-5, "forces differ from finite differences of the energy by " + to_string(worst) + " of the largest force");
+    // delta: rho_i is summed in fixed point (2^-40 per unit in double precision, rounded per
+    // tile), which moves E by ~N |F'| 1e-12 between the two evaluations.  Measured 2e-8.
+    check(worst < 1e-6, "forces differ from finite differences of the energy by " + to_string(worst) + " of the largest force");
     cout << "  finite differences (double): largest error " << worst << " of the largest force" << endl;
 }
 

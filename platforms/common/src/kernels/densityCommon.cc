@@ -12,6 +12,16 @@
 #define DENSITY_TO_FIXED(x) ((mm_ulong) ((mm_long) ((x)*DENSITY_FIXED_SCALE+((x) < 0 ? (mixed) -0.5 : (mixed) 0.5))))
 #define DENSITY_FROM_FIXED(x) (((mixed) ((mm_long) (x)))/DENSITY_FIXED_SCALE)
 
+/* rho_i has its own scale: 2^40 in double precision (resolution 1e-12, densities up to 8e6),
+ * OpenMM's 2^32 otherwise (float pair terms are coarser than that anyway). */
+#ifdef USE_DOUBLE_PRECISION
+#define DENSITY_RHO_SCALE ((mixed) 1099511627776.0)
+#else
+#define DENSITY_RHO_SCALE DENSITY_FIXED_SCALE
+#endif
+#define DENSITY_RHO_TO_FIXED(x) ((mm_ulong) ((mm_long) ((x)*DENSITY_RHO_SCALE+((x) < 0 ? (mixed) -0.5 : (mixed) 0.5))))
+#define DENSITY_RHO_FROM_FIXED(x) (((mixed) ((mm_long) (x)))/DENSITY_RHO_SCALE)
+
 /* Atoms per block and per side of a tile. */
 #define DENSITY_TILE 32
 

@@ -17,7 +17,7 @@ KERNEL void computeEmbedding(GLOBAL const int* RESTRICT particleType, GLOBAL con
     for (int i = GLOBAL_ID; i < NUM_ATOMS; i += GLOBAL_SIZE) {
         const int typeI = particleType[i];
         const mixed m = particleWeight[i];
-        mixed rho = DENSITY_FROM_FIXED(rhoFixed[i]);
+        mixed rho = DENSITY_RHO_FROM_FIXED(rhoFixed[i]);
         mixed selfDensity = 0;
 #ifdef INCLUDE_SELF
         COMPUTE_SELF_DENSITY

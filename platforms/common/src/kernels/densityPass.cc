@@ -65,8 +65,8 @@ KERNEL void computeDensities(GLOBAL const real4* RESTRICT posq, GLOBAL const int
             DENSITY_ATOMIC_MIN(&status[STATUS_BAD_DENSITY], i);
         SYNC_THREADS;
         if (i < NUM_ATOMS)
-            ATOMIC_ADD(&rhoFixed[i], DENSITY_TO_FIXED(rhoI));
+            ATOMIC_ADD(&rhoFixed[i], DENSITY_RHO_TO_FIXED(rhoI));
         if (!diagonal && jLoad < NUM_ATOMS)
-            ATOMIC_ADD(&rhoFixed[jLoad], DENSITY_TO_FIXED(rhoY[k]));
+            ATOMIC_ADD(&rhoFixed[jLoad], DENSITY_RHO_TO_FIXED(rhoY[k]));
     }
 }

@@ -52,12 +52,12 @@ KERNEL void computeDensitiesSerial(GLOBAL const real4* RESTRICT posq, GLOBAL con
             }
             if (badValue)
                 DENSITY_ATOMIC_MIN(&status[STATUS_BAD_DENSITY], i);
-            ATOMIC_ADD(&rhoFixed[i], DENSITY_TO_FIXED(rhoI));
+            ATOMIC_ADD(&rhoFixed[i], DENSITY_RHO_TO_FIXED(rhoI));
         }
         for (int jj = 0; jj < DENSITY_TILE; jj++) {
             const int j = blocks.y*DENSITY_TILE+jj;
             if (j < NUM_ATOMS && rhoY[jj] != 0)
-                ATOMIC_ADD(&rhoFixed[j], DENSITY_TO_FIXED(rhoY[jj]));
+                ATOMIC_ADD(&rhoFixed[j], DENSITY_RHO_TO_FIXED(rhoY[jj]));
         }
     }
 }
