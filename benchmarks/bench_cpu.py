@@ -198,7 +198,9 @@ def run_worker(spec, build_dir):
         integrator.step(steps)
         best = min(best, time.perf_counter() - t0)
     after = rss_bytes()
-    info = od.cpuKernelInfo() if engine == "cpu" else {}
+    # How the kernel of this Context evaluated the force (CustomDensityForce.getKernelDiagnostics).
+    forces = od.findCustomDensityForces(system) if engine == "cpu" else []
+    info = forces[0].getKernelDiagnostics(context) if forces else {}
     print(json.dumps(dict(energy=energy, us=best / steps / n * 1e6, first_s=first, n=n, steps=steps,
                           memory_per_atom=(after - before) / n,
                           kernel_bytes_per_atom=float(info.get("memoryBytes", "nan")) / n,

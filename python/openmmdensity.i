@@ -109,6 +109,19 @@ static void openmmdensity_raise(const char* message) {
             data[i*dims[1]+k] = rows[i][k];
 }
 
+%typemap(out) std::map<std::string, std::string> {
+    const std::map<std::string, std::string>& values = $1;
+    $result = PyDict_New();
+    if ($result == NULL)
+        SWIG_fail;
+    for (const auto& entry : values) {
+        PyObject* value = PyUnicode_FromString(entry.second.c_str());
+        if (value == NULL || PyDict_SetItemString($result, entry.first.c_str(), value) != 0)
+            SWIG_fail;
+        Py_DECREF(value);
+    }
+}
+
 %typemap(out) std::vector<std::pair<int, std::string> > {
     const std::vector<std::pair<int, std::string> >& settings = $1;
     $result = PyList_New(settings.size());

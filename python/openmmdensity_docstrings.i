@@ -165,6 +165,22 @@ DENSITY_DOC(usesPeriodicBoundaryConditions,
 
 True with CutoffPeriodic.")
 
+DENSITY_DOC(getKernelDiagnostics,
+"getKernelDiagnostics(self, context) -> dict
+
+How the platform's kernel evaluates this force in the Context, as a dict of strings:
+always ``platform``; on Reference ``particles``, ``pairs``, ``types``, ``functions``; on CPU
+``isa`` (the pair loops' instruction set: avx512, avx2 or generic), ``threads`` (threads used:
+small systems run on one), ``tabulated`` (1 when f and phi come from the checked tables),
+``tables`` (the grid and its largest error, relative to the bound 1e-10), ``listBuilds``,
+``tableBuilds``, ``listEntries`` / ``listPadding`` (listed pairs, padding included),
+``exactPairs``, ``memoryBytes``, ``embedding0`` ... (the F tables per type).  Useful to check
+that a model is tabulated, and how much each step rebuilds::
+
+    context.getState(getEnergy=True)
+    info = force.getKernelDiagnostics(context)
+    print(info['isa'], info['tables'])")
+
 DENSITY_DOC(getParticleEnergies,
 "getParticleEnergies(self, context) -> numpy.ndarray
 

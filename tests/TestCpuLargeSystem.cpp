@@ -41,7 +41,7 @@ void check(const string& what, function<CustomDensityForce*()> make, const vecto
     double referenceTime = seconds(start);
     Tolerances tol = tolerances("CPU");
     compareResults(got, expected, tol.energy, tol.force, what);
-    map<string, string> info = lastKernelInfo();
+    map<string, string> info = kernelInfo(*cpu);
     cout << what << ": " << positions.size() << " particles, energy " << number(got.energy) << " (Reference "
          << number(expected.energy) << "); " << info["tables"] << "; CPU " << cpuTime << " s, Reference " << referenceTime
          << " s" << endl;
@@ -58,7 +58,7 @@ void check(const string& what, function<CustomDensityForce*()> make, const vecto
     Results moved = results(*cpu);
     // On both threads; in the 3D case the steps move particles far enough to rebuild the list
     // (the rebuild interrupts the single visit of the thread pool that a reusable list gets).
-    info = lastKernelInfo();
+    info = kernelInfo(*cpu);
     if ((expectRebuild && infoNumber(info, "listBuilds") < 2) || infoNumber(info, "threads") != 2)
         fail(what + ": after 10 steps " + info["listBuilds"] + " list builds on " + info["threads"] + " threads (expected > 1 on 2)");
     compareResults(moved, results(*reference), tol.energy, tol.force, what + " after 10 steps");

@@ -75,11 +75,11 @@ void testMotion(const Case& c) {
     }
     cpu->context->setVelocities(velocities);
     cpu->context->getState(State::Energy);
-    int before = (int) infoNumber(lastKernelInfo(), "listBuilds");
+    int before = (int) infoNumber(kernelInfo(*cpu), "listBuilds");
     cpu->integrator->step(250);
     vector<Vec3> final = cpu->context->getState(State::Positions).getPositions();
     cpu->context->getState(State::Energy);
-    map<string, string> info = lastKernelInfo();
+    map<string, string> info = kernelInfo(*cpu);
     int builds = (int) infoNumber(info, "listBuilds") - before;
     double moved = largestDisplacement(final, positions);
     cout << c.name << ": 250 steps, largest displacement " << number(moved) << " nm = " << number(moved / SKIN)

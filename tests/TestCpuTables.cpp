@@ -59,7 +59,7 @@ map<string, string> compareWithReference(function<CustomDensityForce*()> make, c
     unique_ptr<Run> reference = makeRun(make, positions, box, "Reference");
     unique_ptr<Run> cpu = makeRun(make, positions, box, "CPU");
     Results expected = results(*reference), got = results(*cpu);
-    map<string, string> info = lastKernelInfo();
+    map<string, string> info = kernelInfo(*cpu);
     compareResults(got, expected, energyTol > 0 ? energyTol : tol.energy, forceTol > 0 ? forceTol : tol.force, what);
     if (inspect)
         inspect(*cpu);
@@ -178,17 +178,17 @@ void testParameterChanges() {
     unique_ptr<Run> cpu = makeRun(make, positions, box, "CPU");
     Tolerances tol = tolerances("CPU");
     compareResults(results(*cpu), results(*reference), tol.energy, tol.force, "parameters: defaults");
-    int builds = (int) infoNumber(lastKernelInfo(), "tableBuilds");
+    int builds = (int) infoNumber(kernelInfo(*cpu), "tableBuilds");
     for (Run* run : {reference.get(), cpu.get()})
         run->context->setParameter("hh", 1.1);
     compareResults(results(*cpu), results(*reference), tol.energy, tol.force, "parameters: hh = 1.1 (used by f)");
-    int afterF = (int) infoNumber(lastKernelInfo(), "tableBuilds");
+    int afterF = (int) infoNumber(kernelInfo(*cpu), "tableBuilds");
     if (afterF != builds + 1)
         fail("changing hh (used by f) made " + to_string(afterF - builds) + " table builds, expected 1");
     for (Run* run : {reference.get(), cpu.get()})
         run->context->setParameter("a", 2.5);
     compareResults(results(*cpu), results(*reference), tol.energy, tol.force, "parameters: a = 2.5 (used by F only)");
-    int afterA = (int) infoNumber(lastKernelInfo(), "tableBuilds");
+    int afterA = (int) infoNumber(kernelInfo(*cpu), "tableBuilds");
     if (afterA != afterF)
         fail("changing a (used by F only) rebuilt the tables");
     cout << "parameters: a change of hh (in f) rebuilt the tables, one of a (in F) did not; results match the Reference kernel" << endl;

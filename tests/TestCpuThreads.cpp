@@ -55,7 +55,7 @@ void compareThreads(const string& name, function<CustomDensityForce*()> make, co
         if (reported != to_string(threads))
             fail(what + ": the Context reports Threads = " + reported);
         Results got = results(*cpu);
-        map<string, string> info = lastKernelInfo();
+        map<string, string> info = kernelInfo(*cpu);
         if ((int) infoNumber(info, "threads") != threads)
             fail(what + ": the kernel uses " + info["threads"] + " threads");
         compareResults(got, expected, tol.energy, tol.force, what);
@@ -101,7 +101,7 @@ void testAutomaticTeam() {
         unique_ptr<Run> reference = makeRun(make(n), positions, NULL, "Reference");
         unique_ptr<Run> cpu = makeRun(make(n), positions, NULL, "CPU", {{"Threads", "2"}});
         Results got = results(*cpu);
-        map<string, string> info = lastKernelInfo();
+        map<string, string> info = kernelInfo(*cpu);
         double pairs = infoNumber(info, "listEntries");
         int expected = (pairs < 2 * 300 ? 1 : 2);
         if ((int) infoNumber(info, "threads") != expected)
@@ -120,7 +120,7 @@ void testAutomaticTeam() {
             cpu->context->setPositions(squeezed);
             unique_ptr<Run> reference2 = makeRun(make(n), squeezed, NULL, "Reference");
             Results after = results(*cpu);
-            info = lastKernelInfo();
+            info = kernelInfo(*cpu);
             if ((int) infoNumber(info, "threads") != 2)
                 fail("compressed to " + info["listEntries"] + " listed pairs, the kernel still uses " + info["threads"] + " thread(s)");
             if (infoNumber(info, "listEntries") <= 1.25 * 2 * 300)

@@ -17,32 +17,6 @@ namespace CpuTest {
 using namespace GBTest;
 using OpenMM::Vec3;
 
-/**
- * What the CPU kernel that executed last reports about itself (openmmDensityCpuLastKernelInfo
- * in libOpenMMDensityCPU): isa, threads, tabulated, listBuilds, intervals, rlo, ...
- */
-inline std::map<std::string, std::string> lastKernelInfo() {
-    // OpenMM loads plugins RTLD_LOCAL: look the function up in the library it loaded.
-    std::string path = std::string(OPENMM_DENSITY_PLUGIN_DIR) + "/libOpenMMDensityCPU.so";
-    void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_NOLOAD);
-    if (handle == NULL)
-        fail("the CPU plugin " + path + " is not loaded");
-    typedef const char* (*InfoFunction)();
-    InfoFunction info = (InfoFunction) dlsym(handle, "openmmDensityCpuLastKernelInfo");
-    if (info == NULL)
-        fail("openmmDensityCpuLastKernelInfo not found in " + path);
-    std::map<std::string, std::string> values;
-    std::istringstream lines(info());
-    std::string line;
-    while (std::getline(lines, line)) {
-        size_t equals = line.find('=');
-        if (equals != std::string::npos)
-            values[line.substr(0, equals)] = line.substr(equals + 1);
-    }
-    dlclose(handle);
-    return values;
-}
-
 inline double infoNumber(const std::map<std::string, std::string>& info, const std::string& key) {
     auto found = info.find(key);
     if (found == info.end())
@@ -93,6 +67,12 @@ struct Run {
     std::unique_ptr<OpenMM::Context> context;
     DensityPlugin::CustomDensityForce* force;
 };
+
+/** How the kernel of a Run's Context reports itself (CustomDensityForce::getKernelDiagnostics):
+ * isa, threads, tabulated, listBuilds, intervals, rlo, ... */
+inline std::map<std::string, std::string> kernelInfo(const Run& run) {
+    return run.force->getKernelDiagnostics(*run.context);
+}
 
 /**
  * A Context on platform for n particles of the given masses with a force made by make()

@@ -152,6 +152,18 @@ public:
      * the per-atom energy of EAM codes such as LAMMPS.  The shares sum to the energy.
      */
     std::vector<double> getParticleEnergies(OpenMM::Context& context) const;
+    /**
+     * How the platform's kernel evaluates this force in a Context, as "key" -> "value" text:
+     * always "platform"; the Reference kernel adds "particles", "pairs" (interacting pairs of
+     * the last evaluation), "types" and "functions" (distinct expressions); the CPU kernel
+     * adds "isa" (the pair loops' instruction set), "threads", "tabulated" ("1" when f and phi
+     * come from its checked tables), "tables" (their grid and largest error), "listBuilds",
+     * "tableBuilds", "memoryBytes", "listEntries", "listPadding", "listSegments",
+     * "longestSegment", "exactPairs", "embedding0"... (the F tables per type) and, when
+     * tabulated, "intervals", "rlo", "errorRatio", "exactIntervals".  For diagnostics and
+     * benchmarks; the keys may grow.  Safe to call from several threads for different Contexts.
+     */
+    std::map<std::string, std::string> getKernelDiagnostics(OpenMM::Context& context) const;
     /** Copy particle parameters (types, weights) into a Context after changing them here. */
     void updateParametersInContext(OpenMM::Context& context);
     bool usesPeriodicBoundaryConditions() const override;

@@ -9,6 +9,7 @@
 #include "openmm/Platform.h"
 #include "openmm/System.h"
 #include "openmm/internal/ContextImpl.h"
+#include <map>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,10 @@ public:
     /** Compute each particle's share F(rho_i) + 1/2 sum_j phi_ij of the energy. */
     virtual void getParticleEnergies(OpenMM::ContextImpl& context, std::vector<double>& energies) {
         throw OpenMM::OpenMMException("CustomDensityForce: per-particle energies are not available on platform " + getPlatform().getName());
+    }
+    /** Describe how this kernel evaluates the force ("key" -> "value"; see
+     * CustomDensityForce::getKernelDiagnostics).  The caller adds "platform". */
+    virtual void getDiagnostics(OpenMM::ContextImpl& context, std::map<std::string, std::string>& diagnostics) {
     }
 };
 

@@ -281,6 +281,11 @@ vector<double> CustomDensityForce::getParticleEnergies(Context& context) const {
         .getParticleEnergies(const_cast<CustomDensityForce*>(this)->getContextImpl(context));
 }
 
+std::map<std::string, std::string> CustomDensityForce::getKernelDiagnostics(Context& context) const {
+    return dynamic_cast<CustomDensityForceImpl&>(const_cast<CustomDensityForce*>(this)->getImplInContext(context))
+        .getKernelDiagnostics(const_cast<CustomDensityForce*>(this)->getContextImpl(context));
+}
+
 void CustomDensityForce::updateParametersInContext(Context& context) {
     dynamic_cast<CustomDensityForceImpl&>(getImplInContext(context)).updateParametersInContext(getContextImpl(context));
 }

@@ -76,6 +76,13 @@ vector<double> CustomDensityForceImpl::getParticleEnergies(ContextImpl& context)
     return energies;
 }
 
+map<string, string> CustomDensityForceImpl::getKernelDiagnostics(ContextImpl& context) {
+    map<string, string> diagnostics;
+    kernel.getAs<CalcCustomDensityForceKernel>().getDiagnostics(context, diagnostics);
+    diagnostics["platform"] = context.getPlatform().getName();
+    return diagnostics;
+}
+
 void CustomDensityForceImpl::updateParametersInContext(ContextImpl& context) {
     if (owner.getNumParticles() != context.getSystem().getNumParticles())
         throw OpenMMException("CustomDensityForce::updateParametersInContext: the number of particles has changed");

@@ -74,32 +74,6 @@ _loadPlugins()
 from . import integrators, reporters, sph  # noqa: E402  (they use the names above)
 
 
-def cpuKernelInfo():
-    """How the CPU platform's kernel evaluated the CustomDensityForce it ran last in this process.
-
-    Returns a dict of strings (empty if no CPU-platform Context has evaluated one yet), e.g.
-    ``isa`` (the pair loops' instruction set: avx512, avx2 or generic), ``threads`` (threads
-    used: small systems run on one), ``tabulated`` ("1" when f and phi come from the tables),
-    ``tables`` (the table grid and its largest error, relative to the bound 1e-10),
-    ``listBuilds`` (neighbour-list builds so far), ``listEntries`` / ``listPadding``
-    (listed pairs, padding included), ``exactPairs`` (pairs evaluated exactly in the last
-    evaluation), ``memoryBytes`` (the kernel's buffers), ``embedding0`` ... (the F tables per
-    type).  Useful to check that a model is tabulated, and how much each step rebuilds::
-
-        context.getState(getEnergy=True)
-        info = openmmdensity.cpuKernelInfo()
-        print(info["isa"], info["tables"])
-    """
-    import ctypes
-    for path in loadedPlugins:
-        if "DensityCPU" in _os.path.basename(path):
-            library = ctypes.CDLL(path)  # the library OpenMM loaded: the same handle
-            library.openmmDensityCpuLastKernelInfo.restype = ctypes.c_char_p
-            text = library.openmmDensityCpuLastKernelInfo().decode()
-            return dict(line.split("=", 1) for line in text.splitlines() if "=" in line)
-    return {}
-
-
 def __getattr__(name):
     # Other helper modules (e.g. openmmdensity.eam) are imported on first use.
     if not name.startswith("_") and _os.path.exists(
@@ -110,4 +84,4 @@ def __getattr__(name):
 
 __all__ = ["CustomDensityForce", "isCustomDensityForce", "asCustomDensityForce",
            "findCustomDensityForces", "integrators", "reporters", "sph", "PLUGIN_DIRECTORY",
-           "loadedPlugins", "cpuKernelInfo", "__version__"]
+           "loadedPlugins", "__version__"]

@@ -103,7 +103,7 @@ def test_help_documents_the_class():
     assert "NoCutoff" in rendered
 
 
-def test_cpu_kernel_info_reports_the_kernel_that_ran():
+def test_kernel_diagnostics_report_the_kernel_of_a_context():
     od = openmmdensity
     # The CPU platform's kernel says how it evaluated the force: tabulated, which loops, threads.
     n = 61
@@ -117,10 +117,47 @@ def test_cpu_kernel_info_reports_the_kernel_that_ran():
                              {"Threads": "2"})
     context.setPositions(od.sph.hexagonalPatch(4))
     context.getState(getEnergy=True)
-    info = od.cpuKernelInfo()
+    info = force.getKernelDiagnostics(context)
     assert info["particles"] == str(n)
     assert info["tabulated"] == "1" and "intervals" in info["tables"]
     assert info["isa"] in ("avx512", "avx2", "generic")
     assert info["threads"] == "1"  # 61 particles: too few pairs to use the pool
     assert int(info["listBuilds"]) == 1
-    assert od.cpuKernelInfo.__doc__ and "isa" in od.cpuKernelInfo.__doc__
+    assert info["platform"] == "CPU"
+    assert "isa" in od.CustomDensityForce.getKernelDiagnostics.__doc__
+
+
+def test_kernel_diagnostics_of_two_contexts_from_two_threads():
+    # Diagnostics belong to a Context: two Contexts (different sizes) queried from two threads
+    # at once each report their own kernel, every time.
+    import threading
+    od = openmmdensity
+    runs = []
+    for cells, platform in ((3, "CPU"), (5, "CPU"), (4, "Reference")):
+        positions = od.sph.hexagonalPatch(cells)
+        n = len(positions)
+        system = openmm.System()
+        for _ in range(n):
+            system.addParticle(1.0)
+        force = od.sph.createDensityForce(kernel="lucy2d", h=3.0, epsilon=1.0, pairRange=1.0,
+                                          embedding="(rho-1)^2/2", includeSelf=True, numParticles=n)
+        system.addForce(force)
+        context = openmm.Context(system, openmm.VerletIntegrator(0.01), openmm.Platform.getPlatformByName(platform))
+        context.setPositions(positions)
+        context.getState(getEnergy=True)
+        runs.append((force, context, n, platform))
+    failures = []
+
+    def query(run):
+        force, context, n, platform = run
+        for _ in range(200):
+            info = force.getKernelDiagnostics(context)
+            if info["particles"] != str(n) or info["platform"] != platform:
+                failures.append(info)
+    threads = [threading.Thread(target=query, args=(run,)) for run in runs]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not failures
+    assert int(runs[2][0].getKernelDiagnostics(runs[2][1])["pairs"]) > 0

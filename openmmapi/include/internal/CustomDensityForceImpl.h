@@ -28,6 +28,7 @@ public:
     std::vector<double> getDensities(OpenMM::ContextImpl& context);
     std::vector<std::vector<double> > getParticleVirials(OpenMM::ContextImpl& context);
     std::vector<double> getParticleEnergies(OpenMM::ContextImpl& context);
+    std::map<std::string, std::string> getKernelDiagnostics(OpenMM::ContextImpl& context);
     void updateParametersInContext(OpenMM::ContextImpl& context);
 private:
     const CustomDensityForce& owner;

@@ -68,6 +68,8 @@ public:
     void getParticleVirials(OpenMM::ContextImpl& context, std::vector<std::vector<double> >& virials) override;
     /** F(rho_i) + 1/2 sum_j phi_ij for every particle (pairs evaluated exactly). */
     void getParticleEnergies(OpenMM::ContextImpl& context, std::vector<double>& energies) override;
+    /** How this kernel evaluates the force (see CustomDensityForce::getKernelDiagnostics). */
+    void getDiagnostics(OpenMM::ContextImpl& context, std::map<std::string, std::string>& diagnostics) override;
     /** How f and phi are evaluated (table grid and error, or why not tabulated). */
     const std::string& getTableDescription() const {
         return tableDescription;
@@ -82,9 +84,6 @@ public:
     const char* getInstructionSet() const {
         return passes.name;
     }
-    /** "key=value" lines describing the kernel that executed last in this process (for tests
-     * and benchmarks; see openmmDensityCpuLastKernelInfo()), or "" if none. */
-    static std::string describeLastKernel();
 private:
     struct ThreadData;
     struct ThreadPairs;

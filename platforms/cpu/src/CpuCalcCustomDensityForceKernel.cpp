@@ -11,7 +11,6 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
-#include <mutex>
 #include <sstream>
 
 using namespace DensityPlugin;
@@ -44,10 +43,6 @@ const char* environment(const char* name) {
     return (value != NULL && value[0] != 0 ? value : NULL);
 }
 
-// The kernel that executed last (diagnostics only).
-std::mutex lastKernelLock;
-const CpuCalcCustomDensityForceKernel* lastKernel = NULL;
-
 } // namespace
 
 CpuCalcCustomDensityForceKernel::CpuCalcCustomDensityForceKernel(string name, const Platform& platform, ContextImpl& context)
@@ -57,16 +52,10 @@ CpuCalcCustomDensityForceKernel::CpuCalcCustomDensityForceKernel(string name, co
 }
 
 CpuCalcCustomDensityForceKernel::~CpuCalcCustomDensityForceKernel() {
-    std::lock_guard<std::mutex> guard(lastKernelLock);
-    if (lastKernel == this)
-        lastKernel = NULL;
 }
 
-string CpuCalcCustomDensityForceKernel::describeLastKernel() {
-    std::lock_guard<std::mutex> guard(lastKernelLock);
-    if (lastKernel == NULL)
-        return "";
-    const CpuCalcCustomDensityForceKernel& k = *lastKernel;
+void CpuCalcCustomDensityForceKernel::getDiagnostics(ContextImpl& context, std::map<string, string>& diagnostics) {
+    const CpuCalcCustomDensityForceKernel& k = *this;
     std::stringstream s;
     s << "isa=" << k.passes.name << "\nthreads=" << k.threadData.size() << "\nparticles=" << k.rho.size()
       << "\ntabulated=" << (k.useTables ? 1 : 0) << "\nlistBuilds=" << k.numListBuilds << "\ntableBuilds=" << k.numTableBuilds
@@ -92,7 +81,12 @@ string CpuCalcCustomDensityForceKernel::describeLastKernel() {
         s << "intervals=" << t.n << "\nrlo=" << t.rlo << "\nerrorRatio=" << k.tables.getErrorRatio()
           << "\nexactIntervals=" << k.tables.getNumExactIntervals() << "\n";
     }
-    return s.str();
+    std::string line;
+    while (std::getline(s, line)) {
+        size_t equals = line.find('=');
+        if (equals != string::npos)
+            diagnostics[line.substr(0, equals)] = line.substr(equals + 1);
+    }
 }
 
 void CpuCalcCustomDensityForceKernel::initialize(const System& system, const CustomDensityForce& force) {
@@ -673,10 +667,6 @@ void CpuCalcCustomDensityForceKernel::computeParameterDerivatives(ContextImpl& c
 }
 
 double CpuCalcCustomDensityForceKernel::execute(ContextImpl& context, bool includeForces, bool includeEnergy) {
-    {
-        std::lock_guard<std::mutex> guard(lastKernelLock);
-        lastKernel = this;
-    }
     double energy = computeEnergyAndForces(context, includeForces ? referenceData(context).forces : NULL);
     computeParameterDerivatives(context);
     if (includeEnergy && !std::isfinite(energy))

@@ -1,4 +1,4 @@
-/* Plugin entry points of OpenMMDensityCPU: registers the CPU kernel, and a diagnostic query. */
+/* Plugin entry points of OpenMMDensityCPU: registers the CPU kernel. */
 
 #include "CpuDensityKernelFactory.h"
 #include "CpuCalcCustomDensityForceKernel.h"
@@ -42,17 +42,4 @@ KernelImpl* CpuDensityKernelFactory::createKernelImpl(std::string name, const Pl
     if (name == CalcCustomDensityForceKernel::Name())
         return new CpuCalcCustomDensityForceKernel(name, platform, context);
     throw OpenMMException("CpuDensityKernelFactory: no kernel called '" + name + "'");
-}
-
-/**
- * Diagnostics for tests and benchmarks (find it with dlsym; plugins are loaded RTLD_GLOBAL):
- * "key=value" lines about the CPU kernel that executed last in this process - isa, threads,
- * particles, tabulated (1/0), listBuilds, tableBuilds, memoryBytes, tables (a description),
- * listEntries, listPadding, listSegments and, when tabulated, intervals, rlo, errorRatio,
- * exactIntervals.  The text stays valid until the next call.
- */
-extern "C" OPENMM_EXPORT const char* openmmDensityCpuLastKernelInfo() {
-    static std::string text;
-    text = CpuCalcCustomDensityForceKernel::describeLastKernel();
-    return text.c_str();
 }

@@ -28,6 +28,7 @@ public:
     void getDensities(OpenMM::ContextImpl& context, std::vector<double>& densities) override;
     void getParticleVirials(OpenMM::ContextImpl& context, std::vector<std::vector<double> >& virials) override;
     void getParticleEnergies(OpenMM::ContextImpl& context, std::vector<double>& energies) override;
+    void getDiagnostics(OpenMM::ContextImpl& context, std::map<std::string, std::string>& diagnostics) override;
 private:
     /** Neighbour pairs, then pass 1: rho, F and F' of every particle; returns sum_i F. */
     double computeDensities(OpenMM::ContextImpl& context);

@@ -155,3 +155,11 @@ void ReferenceCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& con
     addHalfPairEnergies(*expressions, type.data(), ListedPairs{pairs}, energies.data());
     throwIfExpressionError("CustomDensityForce (pair function)");
 }
+
+void ReferenceCalcCustomDensityForceKernel::getDiagnostics(ContextImpl& context, std::map<string, string>& diagnostics) {
+    const DensityModel& model = expressions->getModel();
+    diagnostics["particles"] = std::to_string(model.getParticleTypeIndices().size());
+    diagnostics["pairs"] = std::to_string(pairs.size());
+    diagnostics["types"] = std::to_string(model.getNumTypes());
+    diagnostics["functions"] = std::to_string(model.getNumFunctions());
+}
