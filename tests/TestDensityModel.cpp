@@ -16,6 +16,7 @@
 #include "openmm/State.h"
 #include "openmm/System.h"
 #include "openmm/VerletIntegrator.h"
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -165,11 +166,57 @@ static void testNesting(const string& platform) {
     require(fabs(evaluate("rho", fine, "", platform) - 2 * (1 + exp(-0.5))) < 1e-12, "200-deep parentheses evaluate");
 }
 
+static void testSharedTablesOnCpu() {
+    // Eight types sharing most expressions: the CPU kernel tabulates each distinct function once
+    // and copies it to the type pairs that share it; energy and forces must still be those of
+    // the Reference kernel, the specific settings included.
+    vector<string> platforms = DensityTest::testPlatforms();
+    if (find(platforms.begin(), platforms.end(), "CPU") == platforms.end())
+        return;
+    System system;
+    CustomDensityForce* force = new CustomDensityForce();
+    force->setEmbeddingFunction("sqrt(rho)");
+    force->setEmbeddingFunction("0.5*rho^2", 3);
+    force->setDensityFunction("exp(-3*r)*(1-r/0.9)^2");
+    force->setDensityFunction("2*exp(-2*r)*(1-r/0.9)^2", 2, 5);
+    force->setPairFunction("0.1*(1-r/0.9)^4");
+    force->setPairFunction("0.3*(1-r/0.9)^3", 1, 6);
+    force->setNonbondedMethod(CustomDensityForce::CutoffNonPeriodic);
+    force->setCutoffDistance(0.9);
+    vector<Vec3> positions;
+    for (int i = 0; i < 240; i++) {
+        system.addParticle(1.0);
+        force->addParticle(i % 8, 1.0);
+        positions.push_back(Vec3(0.37 * (i % 7) + 0.01 * (i % 3), 0.41 * ((i / 7) % 6) + 0.013 * (i % 5), 0.39 * (i / 42)));
+    }
+    system.addForce(force);
+    State results[2];
+    for (int k = 0; k < 2; k++) {
+        VerletIntegrator integrator(0.001);
+        Context context(system, integrator, Platform::getPlatformByName(k == 0 ? "Reference" : "CPU"));
+        context.setPositions(positions);
+        results[k] = context.getState(State::Energy | State::Forces);
+        if (k == 1)
+            require(force->getKernelDiagnostics(context).at("tabulated") == "1", "the shared-expression model is tabulated on CPU");
+    }
+    double energyError = DensityTest::relativeDifference(results[0].getPotentialEnergy(), results[1].getPotentialEnergy());
+    double scale = 0, forceError = 0;
+    for (int i = 0; i < (int) positions.size(); i++) {
+        Vec3 a = results[0].getForces()[i], d = results[1].getForces()[i] - a;
+        scale = max(scale, sqrt(a.dot(a)));
+        forceError = max(forceError, sqrt(d.dot(d)));
+    }
+    cout << "  8 types sharing expressions: CPU against Reference, energy " << energyError << ", forces " << forceError / scale
+         << " (relative)" << endl;
+    require(energyError <= 1e-9 && forceError <= 1e-7 * scale, "CPU tables shared between type pairs give the Reference result");
+}
+
 static void testAll() {
     alarm(300);  // a hang (Lepton's optimizer looping) fails the test instead of stalling ctest
     testKernelsExpanded();
     testPiecewiseCubic();
     testSharedFunctions();
+    testSharedTablesOnCpu();
     for (const string& platform : DensityTest::testPlatforms()) {
         testNotFiniteConstants(platform);
         testNesting(platform);

@@ -149,6 +149,7 @@ CpuDensityTables::GridCheck CpuDensityTables::tryGrid(DensityExpressions& expres
     vector<string> place(n);
     GridCheck check{true, 0, 0.0, 0.0};
     clearExpressionError();
+    std::map<std::pair<int, int>, std::pair<const double*, int> > tabulated;  // (function, kind) -> its first table
     for (int a = 0; a < numTypes; a++)
         for (int b = 0; b < numTypes; b++) {
             double* table = coefficients + offsets[a * numTypes + b];
@@ -160,6 +161,19 @@ CpuDensityTables::GridCheck CpuDensityTables::tryGrid(DensityExpressions& expres
                 functions.push_back(std::make_pair(Function{timesR ? Function::PairTimesR : Function::Pair, a, b}, stride - 4));
             for (const auto& entry : functions) {
                 const Function& g = entry.first;
+                // Type pairs that share a function (the same expression, DensityModel) share its
+                // table: the first one's coefficients are copied (its errors are in ratio already).
+                const DensityModel& model = expressions.getModel();
+                int shared = (g.kind == Function::Density ? model.getDensityIndex(g.a, g.b) : model.getPairIndex(g.a, g.b));
+                std::pair<int, int> key(shared, g.kind == Function::Density ? 0 : 1);
+                auto done = tabulated.find(key);
+                if (done != tabulated.end()) {
+                    for (int k = 0; k < n; k++)
+                        std::copy(done->second.first + (size_t) k * stride, done->second.first + (size_t) k * stride + 4,
+                                  table + (size_t) k * stride + entry.second);
+                    continue;
+                }
+                tabulated[key] = std::make_pair(table + entry.second, 0);
                 std::stringstream name;
                 name << (g.kind == Function::Density ? "f" : (g.kind == Function::Pair ? "phi" : "r phi")) << "(" << a << "," << b << ")";
                 // The last node is evaluated just inside the cutoff: pairs have r < rc, and a
