@@ -2,7 +2,13 @@
 
 #include "internal/DensityPhysics.h"
 #include "openmm/OpenMMException.h"
+#include <cmath>
 #include <sstream>
+
+void DensityPlugin::checkEnergyFinite(double energy) {
+    if (!std::isfinite(energy))
+        throw OpenMM::OpenMMException("CustomDensityForce: the energy is not finite");
+}
 
 void DensityPlugin::throwNotFinite(const char* what, int particle, double rho) {
     std::stringstream message;

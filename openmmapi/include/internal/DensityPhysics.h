@@ -18,6 +18,9 @@ namespace DensityPlugin {
  * particle (what: "density" or "embedding energy (or its derivative)"). */
 OPENMM_EXPORT_DENSITY void throwNotFinite(const char* what, int particle, double rho);
 
+/** Throw the OpenMMException that reports a non-finite total energy, if it is not finite. */
+OPENMM_EXPORT_DENSITY void checkEnergyFinite(double energy);
+
 /**
  * Pass 1 of one pair, exactly: m_j f_ij(r) is added to rhoI and m_i f_ji(r) to rhoJ.
  */

@@ -669,8 +669,8 @@ void CpuCalcCustomDensityForceKernel::computeParameterDerivatives(ContextImpl& c
 double CpuCalcCustomDensityForceKernel::execute(ContextImpl& context, bool includeForces, bool includeEnergy) {
     double energy = computeEnergyAndForces(context, includeForces ? referenceData(context).forces : NULL);
     computeParameterDerivatives(context);
-    if (includeEnergy && !std::isfinite(energy))
-        throw OpenMMException("CustomDensityForce: the energy is not finite");
+    if (includeEnergy)
+        checkEnergyFinite(energy);
     return energy;
 }
 

@@ -127,8 +127,8 @@ double ReferenceCalcCustomDensityForceKernel::execute(ContextImpl& context, bool
     double energy = computeDensities(context);
     energy += computePairTerms(includeForces ? platformData(context).forces : NULL, NULL);
     computeParameterDerivatives(context);
-    if (includeEnergy && !std::isfinite(energy))
-        throw OpenMMException("CustomDensityForce: the energy is not finite");
+    if (includeEnergy)
+        checkEnergyFinite(energy);
     return energy;
 }
 
