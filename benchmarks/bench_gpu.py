@@ -149,7 +149,9 @@ def run_worker(spec, build_dir):
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     gpu1 = device_memory_mib()
     device = platform.getPropertyValue(context, "DeviceName") if "DeviceName" in platform.getPropertyNames() else ""
-    info = od.gpuKernelInfo(spec["platform"]) if spec["kind"] == "density" and hasattr(od, "gpuKernelInfo") else {}
+    # How the kernel of this Context evaluated the force (CustomDensityForce.getKernelDiagnostics).
+    forces = od.findCustomDensityForces(system) if spec["kind"] == "density" else []
+    info = forces[0].getKernelDiagnostics(context) if forces else {}
     print(json.dumps(dict(energy=energy, s_per_step=best / spec["steps"], n=n, device=device,
                           host_bytes=(rss1 - rss0) / n, device_bytes=(gpu1 - gpu0) * 2 ** 20 / n,
                           info=info)))

@@ -2,7 +2,7 @@
 #define OPENMM_DENSITY_SMOOTHING_KERNEL_H_
 
 /* The built-in smoothing kernels (SPH weights / EAM density shapes) and their exact
- * derivatives.  Shared by every platform; Lepton wrappers are in KernelFunctions.h. */
+ * derivatives.  DensityModel expands them into plain Lepton expressions (expression()). */
 
 #include "windowsExportDensity.h"
 #include <string>

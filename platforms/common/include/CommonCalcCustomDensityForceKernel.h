@@ -9,6 +9,7 @@
 #include "openmm/common/ComputeArray.h"
 #include "openmm/common/ComputeContext.h"
 #include "openmm/common/ComputeKernel.h"
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,11 +39,11 @@ public:
     void getDensities(OpenMM::ContextImpl& context, std::vector<double>& densities) override;
     void getParticleVirials(OpenMM::ContextImpl& context, std::vector<std::vector<double> >& virials) override;
     void getParticleEnergies(OpenMM::ContextImpl& context, std::vector<double>& energies) override;
-    /** "key=value" lines about the evaluation that ran last in this process (any context):
-     * precision, atoms, blocks, blockPairs (tiles), maxBlockPairs, deviceBytes. */
-    static std::string describeLastKernel();
+    /** How the last evaluation of this Context ran: tiles, precision, blocks, block pairs, memory. */
+    void getDiagnostics(OpenMM::ContextImpl& context, std::map<std::string, std::string>& diagnostics) override;
 
 private:
+    std::map<std::string, std::string> lastDiagnostics;  // of the last evaluation
     class ForceInfo;
     class ReorderListener;
     /** Which passes an evaluation runs. */

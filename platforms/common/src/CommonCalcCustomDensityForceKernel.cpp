@@ -17,7 +17,6 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <sstream>
 
 using namespace DensityPlugin;
@@ -37,9 +36,6 @@ bool isZero(const Lepton::ParsedExpression& expression) {
     const Lepton::Operation& op = expression.getRootNode().getOperation();
     return op.getId() == Lepton::Operation::CONSTANT && dynamic_cast<const Lepton::Operation::Constant&>(op).getValue() == 0.0;
 }
-
-std::mutex lastKernelMutex;
-std::string lastKernelInfo;
 
 /** Download a float or double array as doubles. */
 void downloadAsDouble(ComputeArray& array, vector<double>& values) {
@@ -695,20 +691,19 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         vector<int> result;
         status.download(result);
         if (result[0] <= maxBlockPairs) {
-            stringstream text;
             long long bytes = 0;
             for (ComputeArray* array : {&particleType, &particleWeight, &rhoFixed, &rho, &dFdrho, &blockCenter, &blockHalfWidth,
                                         &blockPairs, &status, &globals, &virialFixed, &pairEnergyFixed, &particleEnergy,
                                         &scratchForces, &scratchEnergy, &sortedPositions, &sortedToDeviceArray})
                 if (array->isInitialized())
                     bytes += (long long) array->getSize() * array->getElementSize();
-            text << "tiles=" << (serialTiles ? "serial" : "warp") << "\nprecision=" << (cc.getUseDoublePrecision() ? "double" : cc.getUseMixedPrecision() ? "mixed" : "single")
-                 << "\natoms=" << numAtoms << "\nblocks=" << numBlocks << "\nblockPairs=" << result[0]
-                 << "\nmaxBlockPairs=" << maxBlockPairs << "\ndeviceBytes=" << bytes << "\n";
-            {
-                std::lock_guard<std::mutex> lock(lastKernelMutex);
-                lastKernelInfo = text.str();
-            }
+            lastDiagnostics["tiles"] = serialTiles ? "serial" : "warp";
+            lastDiagnostics["precision"] = cc.getUseDoublePrecision() ? "double" : cc.getUseMixedPrecision() ? "mixed" : "single";
+            lastDiagnostics["atoms"] = std::to_string(numAtoms);
+            lastDiagnostics["blocks"] = std::to_string(numBlocks);
+            lastDiagnostics["blockPairs"] = std::to_string(result[0]);
+            lastDiagnostics["maxBlockPairs"] = std::to_string(maxBlockPairs);
+            lastDiagnostics["deviceBytes"] = std::to_string(bytes);
             throwNonFinite(result);
             return;
         }
@@ -789,7 +784,7 @@ void CommonCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& contex
         energies[userIndex(k)] = embedding[k] + pairs[k] / (double) 0x100000000LL;
 }
 
-string CommonCalcCustomDensityForceKernel::describeLastKernel() {
-    std::lock_guard<std::mutex> lock(lastKernelMutex);
-    return lastKernelInfo;
+void CommonCalcCustomDensityForceKernel::getDiagnostics(ContextImpl& context, std::map<string, string>& diagnostics) {
+    for (const auto& entry : lastDiagnostics)
+        diagnostics[entry.first] = entry.second;
 }

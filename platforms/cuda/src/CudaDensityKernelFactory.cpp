@@ -37,13 +37,3 @@ extern "C" OPENMM_EXPORT void registerKernelFactories() {
             platform.registerKernelFactory(CalcCustomDensityForceKernel::Name(), new CudaDensityKernelFactory());
     }
 }
-
-/**
- * Diagnostics for tests and benchmarks (find it with dlsym): "key=value" lines about the
- * evaluation that ran last in this process, see CommonCalcCustomDensityForceKernel::describeLastKernel.
- */
-extern "C" OPENMM_EXPORT const char* openmmDensityCUDALastKernelInfo() {
-    static std::string text;
-    text = CommonCalcCustomDensityForceKernel::describeLastKernel();
-    return text.c_str();
-}

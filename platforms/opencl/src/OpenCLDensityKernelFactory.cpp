@@ -38,13 +38,3 @@ extern "C" OPENMM_EXPORT void registerKernelFactories() {
             platform.registerKernelFactory(CalcCustomDensityForceKernel::Name(), new OpenCLDensityKernelFactory());
     }
 }
-
-/**
- * Diagnostics for tests and benchmarks (find it with dlsym): "key=value" lines about the
- * evaluation that ran last in this process, see CommonCalcCustomDensityForceKernel::describeLastKernel.
- */
-extern "C" OPENMM_EXPORT const char* openmmDensityOpenCLLastKernelInfo() {
-    static std::string text;
-    text = CommonCalcCustomDensityForceKernel::describeLastKernel();
-    return text.c_str();
-}

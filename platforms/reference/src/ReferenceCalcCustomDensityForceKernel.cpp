@@ -127,8 +127,8 @@ double ReferenceCalcCustomDensityForceKernel::execute(ContextImpl& context, bool
     double energy = computeDensities(context);
     energy += computePairTerms(includeForces ? platformData(context).forces : NULL, NULL);
     computeParameterDerivatives(context);
-    if (includeEnergy && !std::isfinite(energy))
-        throw OpenMMException("CustomDensityForce: the energy is not finite");
+    if (includeEnergy)
+        checkEnergyFinite(energy);
     return energy;
 }
 
@@ -154,4 +154,12 @@ void ReferenceCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& con
         energies[i] = expressions->embedding(type[i], rho[i], m[i], derivative);
     addHalfPairEnergies(*expressions, type.data(), ListedPairs{pairs}, energies.data());
     throwIfExpressionError("CustomDensityForce (pair function)");
+}
+
+void ReferenceCalcCustomDensityForceKernel::getDiagnostics(ContextImpl& context, std::map<string, string>& diagnostics) {
+    const DensityModel& model = expressions->getModel();
+    diagnostics["particles"] = std::to_string(model.getParticleTypeIndices().size());
+    diagnostics["pairs"] = std::to_string(pairs.size());
+    diagnostics["types"] = std::to_string(model.getNumTypes());
+    diagnostics["functions"] = std::to_string(model.getNumFunctions());
 }
