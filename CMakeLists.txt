@@ -57,6 +57,11 @@ endif()
 if(OPENMM_DENSITY_BUILD_TESTS)
     add_subdirectory(tests)
 endif()
+# libFuzzer targets (clang; see scripts/fuzz, which also makes the sanitizer build).
+option(OPENMM_DENSITY_BUILD_FUZZERS "Build the fuzz targets of tests/fuzz (clang, libFuzzer)" OFF)
+if(OPENMM_DENSITY_BUILD_FUZZERS)
+    add_subdirectory(tests/fuzz)
+endif()
 
 # ---- install ----
 install(TARGETS OpenMMDensity LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -293,6 +293,10 @@ static void openmmdensity_raise(const char* message) {
         if force.thisown:
             force.thisown = False
             result.thisown = True
+        else:
+            # The C++ object belongs to something else (a System): keep that alive as long as
+            # the result (the wrapper `force` holds its System, see _keep_system_alive).
+            result._openmmdensity_owner = force
         return result
 
     @staticmethod
@@ -334,6 +338,32 @@ static void openmmdensity_raise(const char* message) {
 }
 
 %pythoncode %{
+def _keep_system_alive():
+    # openmm.System.getForce returns a wrapper that does not keep its System alive, so
+    # CustomDensityForce.cast(XmlSerializer.deserialize(xml).getForce(0)) would refer to a
+    # freed force once the temporary System is collected.  The wrapper getForce returns now
+    # holds its System (and a cast holds that wrapper).
+    system_class = _openmm_module.System
+    original = system_class.getForce
+    if getattr(original, "_openmmdensity_keeps_system", False):
+        return
+
+    def getForce(self, *args):
+        force = original(self, *args)
+        try:
+            force._openmmdensity_owner = self
+        except AttributeError:
+            pass
+        return force
+
+    getForce.__doc__ = original.__doc__
+    getForce._openmmdensity_keeps_system = True
+    system_class.getForce = getForce
+
+
+_keep_system_alive()
+
+
 def isCustomDensityForce(force):
     """Whether an openmm.Force (e.g. System.getForce(i)) is a CustomDensityForce."""
     return CustomDensityForce.isinstance(force)

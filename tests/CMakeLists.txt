@@ -31,3 +31,14 @@ target_compile_definitions(TestSerializationPluginOnly PRIVATE
 add_dependencies(TestSerializationPluginOnly OpenMMDensityReference)
 add_test(NAME TestSerializationPluginOnly COMMAND TestSerializationPluginOnly)
 # Python tests are added by python/CMakeLists.txt when the wrapper is built.
+
+# Labels of the reliability tests (issue 12): the long NVE runs are "slow" (not in the fast
+# set that the sanitizer build runs), the others "fast".
+foreach(name TestHardInputs TestStrictXml TestCpuAdversarial TestContinuity)
+    if(TEST ${name})
+        set_property(TEST ${name} APPEND PROPERTY LABELS fast)
+    endif()
+endforeach()
+if(TEST TestSoak)
+    set_tests_properties(TestSoak PROPERTIES LABELS slow TIMEOUT 3600)
+endif()

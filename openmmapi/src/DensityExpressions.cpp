@@ -1,6 +1,7 @@
 /* Parsing, checking, differentiating and compiling the force's expressions with Lepton. */
 
 #include "internal/DensityExpressions.h"
+#include "internal/GuardedTableFunction.h"
 #include "internal/KernelFunctions.h"
 #include "LammpsSplineFunction.h"
 #include "lepton/Exception.h"
@@ -150,10 +151,10 @@ map<string, Lepton::CustomFunction*> DensityExpressions::makeFunctionTable() con
         }
         // LAMMPS-exact EAM tables have their own Lepton function; everything else OpenMM's.
         const TabulatedFunction& function = *(*tables)[i];
-        if (dynamic_cast<const LammpsSplineFunction*>(&function) != NULL)
-            table[tableNames[i]] = createLammpsSplineLeptonFunction(function);
-        else
-            table[tableNames[i]] = createReferenceTabulatedFunction(function);
+        Lepton::CustomFunction* lepton = (dynamic_cast<const LammpsSplineFunction*>(&function) != NULL
+                                              ? createLammpsSplineLeptonFunction(function)
+                                              : createReferenceTabulatedFunction(function));
+        table[tableNames[i]] = new GuardedTableFunction(tableNames[i], lepton);
     }
     return table;
 }

@@ -22,6 +22,11 @@
 #include "openmm/OpenMMException.h"
 #include "openmm/TabulatedFunction.h"
 #include "openmm/serialization/SerializationNode.h"
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -33,6 +38,76 @@ using namespace OpenMM;
 using std::pair;
 using std::string;
 using std::vector;
+
+namespace {
+
+// Strict readers of this proxy's own attributes.  SerializationNode's getIntProperty and
+// getDoubleProperty read a number's leading characters and ignore the rest ("1,5" -> 1,
+// "0x10" -> 0, "NonbondedForce" -> false): an XML file edited by hand or damaged in transit
+// would load as another force.  These read the whole value or refuse it, naming the element,
+// the attribute and the value.
+[[noreturn]] void refuse(const SerializationNode& node, const string& name, const string& text, const string& expected) {
+    throw OpenMMException("CustomDensityForce deserialization: attribute " + name + "=\"" + text + "\" of <" + node.getName() +
+                          "> is not " + expected);
+}
+
+int readInt(const SerializationNode& node, const string& name) {
+    const string text = node.getStringProperty(name);
+    size_t k = (!text.empty() && (text[0] == '-' || text[0] == '+') ? 1 : 0);
+    bool digits = (k < text.size());
+    for (size_t i = k; i < text.size(); i++)
+        digits &= (text[i] >= '0' && text[i] <= '9');
+    if (!digits)
+        refuse(node, name, text, "an integer");
+    errno = 0;
+    long long value = std::strtoll(text.c_str(), NULL, 10);
+    if (errno != 0 || value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max())
+        refuse(node, name, text, "an integer in the range of int");
+    return (int) value;
+}
+
+int readInt(const SerializationNode& node, const string& name, int defaultValue) {
+    return node.hasProperty(name) ? readInt(node, name) : defaultValue;
+}
+
+// A decimal number (as SerializationNode writes them: digits, '.', exponent), or inf / nan.
+double readDouble(const SerializationNode& node, const string& name) {
+    const string text = node.getStringProperty(name);
+    bool allowed = !text.empty();
+    for (char c : text)
+        allowed &= (std::isdigit((unsigned char) c) || c == '.' || c == 'e' || c == 'E' || c == '-' || c == '+');
+    char* end = NULL;
+    double value = 0.0;
+    if (allowed) {
+        value = std::strtod(text.c_str(), &end);
+        allowed = (end == text.c_str() + text.size());
+    }
+    if (!allowed) {
+        string lower;
+        for (char c : text)
+            lower += (char) std::tolower((unsigned char) c);
+        if (lower == "inf" || lower == "+inf" || lower == "infinity")
+            return INFINITY;
+        if (lower == "-inf" || lower == "-infinity")
+            return -INFINITY;
+        if (lower == "nan")
+            return NAN;
+        refuse(node, name, text, "a number");
+    }
+    return value;
+}
+
+bool readBool(const SerializationNode& node, const string& name) {
+    const string text = node.getStringProperty(name);
+    if (text == "1" || text == "true")
+        return true;
+    if (text == "0" || text == "false")
+        return false;
+    refuse(node, name, text, "a boolean (0, 1, true or false)");
+    return false;
+}
+
+} // namespace
 
 CustomDensityForceProxy::CustomDensityForceProxy() : SerializationProxy("CustomDensityForce") {
 }
@@ -84,7 +159,7 @@ void CustomDensityForceProxy::serialize(const void* object, SerializationNode& n
 void* CustomDensityForceProxy::deserialize(const SerializationNode& node) const {
     if (!node.hasProperty("version"))
         throw OpenMMException("CustomDensityForce deserialization: the XML node has no 'version' property");
-    int version = node.getIntProperty("version");
+    int version = readInt(node, "version");
     if (version != Version) {
         std::stringstream message;
         message << "CustomDensityForce deserialization: unsupported version " << version
@@ -92,27 +167,24 @@ void* CustomDensityForceProxy::deserialize(const SerializationNode& node) const 
         throw OpenMMException(message.str());
     }
     std::unique_ptr<CustomDensityForce> force(new CustomDensityForce());
-    force->setForceGroup(node.getIntProperty("forceGroup", 0));
+    force->setForceGroup(readInt(node, "forceGroup", 0));
     force->setName(node.getStringProperty("name", force->getName()));
-    int method = node.getIntProperty("method");
-    if (method != CustomDensityForce::NoCutoff && method != CustomDensityForce::CutoffNonPeriodic && method != CustomDensityForce::CutoffPeriodic) {
-        std::stringstream message;
-        message << "CustomDensityForce deserialization: unknown nonbonded method " << method;
-        throw OpenMMException(message.str());
-    }
+    int method = readInt(node, "method");
+    if (method != CustomDensityForce::NoCutoff && method != CustomDensityForce::CutoffNonPeriodic && method != CustomDensityForce::CutoffPeriodic)
+        refuse(node, "method", node.getStringProperty("method"), "a nonbonded method (0 NoCutoff, 1 CutoffNonPeriodic, 2 CutoffPeriodic)");
     force->setNonbondedMethod((CustomDensityForce::NonbondedMethod) method);
-    force->setCutoffDistance(node.getDoubleProperty("cutoff"));
-    force->setIncludeSelfDensity(node.getBoolProperty("includeSelfDensity"));
+    force->setCutoffDistance(readDouble(node, "cutoff"));
+    force->setIncludeSelfDensity(readBool(node, "includeSelfDensity"));
 
     for (const SerializationNode& setting : node.getChildNode("EmbeddingFunctions").getChildren())
-        force->setEmbeddingFunction(setting.getStringProperty("expression"), setting.getIntProperty("type"));
+        force->setEmbeddingFunction(setting.getStringProperty("expression"), readInt(setting, "type"));
     for (const SerializationNode& setting : node.getChildNode("DensityFunctions").getChildren())
-        force->setDensityFunction(setting.getStringProperty("expression"), setting.getIntProperty("typeI"), setting.getIntProperty("typeJ"));
+        force->setDensityFunction(setting.getStringProperty("expression"), readInt(setting, "typeI"), readInt(setting, "typeJ"));
     for (const SerializationNode& setting : node.getChildNode("PairFunctions").getChildren())
-        force->setPairFunction(setting.getStringProperty("expression"), setting.getIntProperty("typeI"), setting.getIntProperty("typeJ"));
+        force->setPairFunction(setting.getStringProperty("expression"), readInt(setting, "typeI"), readInt(setting, "typeJ"));
 
     for (const SerializationNode& parameter : node.getChildNode("GlobalParameters").getChildren())
-        force->addGlobalParameter(parameter.getStringProperty("name"), parameter.getDoubleProperty("default"));
+        force->addGlobalParameter(parameter.getStringProperty("name"), readDouble(parameter, "default"));
     for (const SerializationNode& parameter : node.getChildNode("EnergyParameterDerivatives").getChildren())
         force->addEnergyParameterDerivative(parameter.getStringProperty("name"));
 
@@ -124,6 +196,6 @@ void* CustomDensityForceProxy::deserialize(const SerializationNode& node) const 
     }
 
     for (const SerializationNode& particle : node.getChildNode("Particles").getChildren())
-        force->addParticle(particle.getIntProperty("type"), particle.getDoubleProperty("m"));
+        force->addParticle(readInt(particle, "type"), readDouble(particle, "m"));
     return force.release();
 }

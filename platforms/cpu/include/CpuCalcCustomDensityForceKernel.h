@@ -3,6 +3,7 @@
 
 /* The CustomDensityForce kernel of OpenMM's CPU platform. */
 
+#include "CpuDensityBreakpoints.h"
 #include "CpuDensityNeighborList.h"
 #include "CpuDensityPasses.h"
 #include "CpuDensityTables.h"
@@ -148,6 +149,7 @@ private:
     std::vector<double> parameterValues;
     std::vector<bool> tablesUseParameter;
     std::vector<double> knotSpacings;  // of tabulated functions of r, for table grids
+    TableBreakpoints breakpoints;      // where f and phi switch branch: evaluated exactly
     CpuEmbeddingTables embeddingTables;
     std::vector<bool> embeddingUsesParameter;
     std::vector<double> sortedWeight, selfDensity, rho, dFdrho;  // sorted order (selfDensity: per type)

@@ -45,6 +45,14 @@ void throwNotFinite(const char* what, int particle, double rho) {
     throw OpenMMException(message.str());
 }
 
+// (Thrown on a worker thread: runPhases carries it to the caller.)
+void throwForceNotFinite(int i, int j, double r, double dEdr) {
+    std::stringstream message;
+    message << "CustomDensityForce: the force between particles " << std::min(i, j) << " and " << std::max(i, j) << " (r = " << r
+            << ") is not finite (dE/dr = " << dEdr << "); check the derivatives of the density and pair functions at this distance";
+    throw OpenMMException(message.str());
+}
+
 // Whether name occurs in expression as a whole identifier.
 bool mentions(const string& expression, const string& name) {
     size_t pos = expression.find(name);
@@ -151,6 +159,7 @@ void CpuCalcCustomDensityForceKernel::initialize(const System& system, const Cus
             if (mentions(expression, names[k]))
                 tablesUseParameter[k] = true;
     knotSpacings = CpuDensityTables::findKnotSpacings(force, tabulated);
+    breakpoints.initialize(force, tabulated);
     // The same for the embedding functions and their tables.
     embeddingUsesParameter.assign(names.size(), false);
     vector<string> embeddings;
@@ -179,8 +188,14 @@ void CpuCalcCustomDensityForceKernel::setEmbeddingWeights() {
             weight[type[i]] = INFINITY;
         seen[type[i]] = 1.0;
     }
+    // F is evaluated exactly unless OPENMM_DENSITY_CPU_EMBEDDING_TABLES=1: a table covers the
+    // densities met so far, so whether F(rho) came from one (and from which) would depend on
+    // what the Context evaluated before, and the same positions must give the same forces
+    // (a run restored from a checkpoint continues as the original).
+    const char* embeddingSetting = environment("OPENMM_DENSITY_CPU_EMBEDDING_TABLES");
+    const bool tabulateEmbedding = (embeddingSetting != NULL && string(embeddingSetting) == "1");
     for (double& w : weight)
-        if (!tablesAllowed || !std::isfinite(w))
+        if (!tablesAllowed || !tabulateEmbedding || !std::isfinite(w))
             w = std::nan("");
     embeddingTables.setWeights(weight);
 }
@@ -218,6 +233,11 @@ int CpuCalcCustomDensityForceKernel::runPhases(const vector<std::function<void(i
             }
             catch (const std::exception& e) {
                 threadData[thread].error = e.what();
+                threadData[thread].errorPhase = phase;
+                failed.store(true, std::memory_order_release);
+            }
+            catch (...) {
+                threadData[thread].error = "CustomDensityForce: unknown error in a worker thread";
                 threadData[thread].errorPhase = phase;
                 failed.store(true, std::memory_order_release);
             }
@@ -338,6 +358,13 @@ void CpuCalcCustomDensityForceKernel::prepareParameters(ContextImpl& context) {
         }
     }
     if (!tablesValid) {
+        if (tablesAllowed) {
+            vector<double> points;
+            double resolution;
+            string why;
+            bool provable = breakpoints.find(names, parameterValues, cutoff, points, resolution, why);
+            tables.setBreakpoints(points, resolution, provable, why);
+        }
         useTables = tablesAllowed && tables.build(*expressions, cutoff, knotSpacings, tableDescription);
         numTableBuilds += (tablesAllowed ? 1 : 0);
         if (!tablesAllowed)
@@ -404,6 +431,8 @@ void CpuCalcCustomDensityForceKernel::exactPairForce(ThreadData& data, int i, in
     }
     if (r == 0.0)
         return;  // coincident particles: no direction, no force
+    if (!std::isfinite(dEdr))
+        throwForceNotFinite(list.getOrder()[i], list.getOrder()[j], r, dEdr);
     double scale = -dEdr / r;
     double f[3] = {scale * dx, scale * dy, scale * dz};
     for (int k = 0; k < 3; k++) {
@@ -586,6 +615,12 @@ void CpuCalcCustomDensityForceKernel::gatherThread(int thread, vector<Vec3>* for
                     for (int c = 0; c < 6; c++)
                         w[c] += data.virial[6 * k + c];
             }
+        if (!(std::isfinite(f[0]) && std::isfinite(f[1]) && std::isfinite(f[2]))) {
+            std::stringstream message;
+            message << "CustomDensityForce: the force on particle " << order[k] << " is not finite (" << f[0] << ", " << f[1] << ", "
+                    << f[2] << "); check the derivatives of the density and pair functions";
+            throw OpenMMException(message.str());
+        }
         if (forces != NULL)
             (*forces)[order[k]] += Vec3(f[0], f[1], f[2]);
         if (virial)

@@ -3,6 +3,7 @@
 #include "CpuDensityNeighborList.h"
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 using namespace DensityPlugin;
 using namespace DensityPlugin::CpuDensity;
@@ -250,19 +251,26 @@ void CpuDensityNeighborList::build(const vector<Vec3>& positions, const Vec3* bo
                 out[2] = s[2];
             }
     int n = positions.size();
-    // Particle n is the dummy that pads segments: far from everything, so never within the cutoff.
     x.resize(n + 1);
     y.resize(n + 1);
     z.resize(n + 1);
-    x[n] = y[n] = z[n] = 1e30;
     if (xyzm.size() != 4 * (size_t) (n + 1)) {
         xyzm.resize(4 * (n + 1));
         for (size_t k = 0; k < xyzm.size(); k++)
             xyzm[k] = 0.0;
     }
-    for (int k = 0; k < 3; k++)
-        xyzm[4 * n + k] = 1e30;
     copyPositions(positions, threads);
+    // Particle n is the dummy that pads segments: far from everything, so never within the
+    // cutoff.  A fixed "far" point (say 1e30) is not: a particle may sit there.  So it goes
+    // beyond twice the largest coordinate, which no particle reaches while the list is valid
+    // (each moves less than skin / 2 < radius).
+    double largest = 0.0;
+    for (int k = 0; k < n; k++)
+        largest = std::max(largest, std::max(std::fabs(x[k]), std::max(std::fabs(y[k]), std::fabs(z[k]))));
+    const double far = std::min(2.0 * largest + 4.0 * radius + 1.0, std::numeric_limits<double>::max());
+    x[n] = y[n] = z[n] = far;
+    for (int k = 0; k < 3; k++)
+        xyzm[4 * n + k] = far;
     lists.resize(numThreads);
     threads.run([&](int thread) { buildThread(thread, box, radius, allPairs, passes); });
     builtPositions = positions;

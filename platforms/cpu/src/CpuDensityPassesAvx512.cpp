@@ -108,7 +108,7 @@ inline __m512d squared8(__m512d dx, __m512d dy, __m512d dz) {
 // 1 / sqrt(r2) from the 14-bit estimate and two Newton steps (14 -> 28 -> 56 bits): within a
 // few units in the last place, and much cheaper than vsqrtpd plus vdivpd, which share one
 // unpipelined divider (about 16 cycles per 8 lanes each) and dominated the pair loops.
-// r2 = 0 gives NaN (never a listed pair: such pairs are closer than rlo or masked off).
+// r2 = 0 gives NaN (see distance8).
 inline __m512d inverseRoot8(__m512d r2) {
     const __m512d half = _mm512_set1_pd(0.5), threeHalves = _mm512_set1_pd(1.5);
     const __m512d h = _mm512_mul_pd(half, r2);
@@ -116,6 +116,12 @@ inline __m512d inverseRoot8(__m512d r2) {
     y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(h, y), y, threeHalves));
     y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(h, y), y, threeHalves));
     return y;
+}
+
+// r = r2 / sqrt(r2) from r2 and 1 / sqrt(r2), and 0 for coincident particles (r2 = 0, where
+// the inverse root is NaN): their f(0) and phi(0) count like any other pair's.
+inline __m512d distance8(__m512d r2, __m512d rinv) {
+    return _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(r2, _mm512_setzero_pd(), _CMP_NEQ_UQ), _mm512_mul_pd(r2, rinv));
 }
 
 // Pairs per block of the two-stage loops below (a multiple of 8).
@@ -152,7 +158,7 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
                 const __m512d r2 = squared8(dx, dy, dz);
                 if (MULTI)
                     pairTables8(p.type, rowsOfI, js + from + k, base);
-                _mm512_store_pd(st + k, locate8<MULTI>(_mm512_mul_pd(r2, inverseRoot8(r2)), tables, base, rowOffset + k));
+                _mm512_store_pd(st + k, locate8<MULTI>(distance8(r2, inverseRoot8(r2)), tables, base, rowOffset + k));
                 _mm512_store_pd(sr2 + k, r2);
                 _mm512_store_pd(sm + k, mj);
             }
@@ -222,7 +228,7 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
                 separations8(xyzm, js + k, xi, yi, zi, dx, dy, dz, mj, offset + k);
                 const __m512d fpj = _mm512_i32gather_pd(_mm256_loadu_si256((const __m256i*) (js + k)), dFdrho, 8);
                 const __m512d r2 = squared8(dx, dy, dz);
-                const __m512d rinv = inverseRoot8(r2), r = _mm512_mul_pd(r2, rinv);
+                const __m512d rinv = inverseRoot8(r2), r = distance8(r2, rinv);
                 if (MULTI)
                     pairTables8(p.type, rowsOfI, js + k, base);
                 _mm512_store_pd(st + k, locate8<MULTI>(r, tables, base, rowOffset + k));

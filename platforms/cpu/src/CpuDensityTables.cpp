@@ -64,13 +64,11 @@ void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g
                                  vector<string>& place, const string& name) {
     const double checkPoints[3] = {0.5, 0.5 - std::sqrt(3.0) / 6.0, 0.5 + std::sqrt(3.0) / 6.0};
     const double Tolerance = CpuDensityTables::Tolerance;
-    const int block = std::max(1, n / 16);
-    const int numBlocks = (n + 1 + block - 1) / block;
-    vector<double> value(n + 1), slope(n + 1), valueScale(numBlocks, 0.0), slopeScale(numBlocks, 0.0);
+    vector<double> value(n + 1), slope(n + 1);
     for (int k = 0; k <= n; k++)
         value[k] = g(k < n ? lo + k * dr : lastNode, slope[k]);
     // The scales of the allowed error: the largest |g| (|g'|) at nodes beyond globalFrom, and
-    // near the interval (the same or an adjacent sixteenth of the range).  A function that is
+    // that at the interval's own nodes.  A function that is
     // zero from some node on (a pair function shorter-ranged than the cutoff) has its global
     // scale from a quarter of its own range: else it would have none, and near the end of its
     // range, where it goes smoothly to zero, every interval would fail the bound.
@@ -83,8 +81,6 @@ void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g
     for (int k = 0; k <= n; k++) {
         if (!std::isfinite(value[k]) || !std::isfinite(slope[k]))
             continue;
-        valueScale[k / block] = std::max(valueScale[k / block], std::fabs(value[k]));
-        slopeScale[k / block] = std::max(slopeScale[k / block], std::fabs(slope[k]));
         if (lo + k * dr >= globalFrom) {
             globalValue = std::max(globalValue, std::fabs(value[k]));
             globalSlope = std::max(globalSlope, std::fabs(slope[k]));
@@ -98,12 +94,10 @@ void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g
         c[1] = m0;
         c[2] = 3.0 * (y1 - y0) - 2.0 * m0 - m1;
         c[3] = 2.0 * (y0 - y1) + m0 + m1;
-        int blk = k / block;
-        double allowedValue = globalValue, allowedSlope = globalSlope;
-        for (int q = std::max(0, blk - 1); q <= std::min(numBlocks - 1, blk + 1); q++) {
-            allowedValue = std::max(allowedValue, valueScale[q]);
-            allowedSlope = std::max(allowedSlope, slopeScale[q]);
-        }
+        // Relative to the global scale, or to the function's own size on this interval where
+        // it is larger (a steep end: the error at a pair there is relative to the value there).
+        double allowedValue = std::max(globalValue, std::max(std::fabs(y0), std::fabs(y1)));
+        double allowedSlope = std::max(globalSlope, std::max(std::fabs(slope[k]), std::fabs(slope[k + 1])));
         allowedValue *= Tolerance;
         allowedSlope *= Tolerance;
         for (double t : checkPoints) {
@@ -174,6 +168,23 @@ CpuDensityTables::GridCheck CpuDensityTables::tryGrid(DensityExpressions& expres
     }
     if (timesR && rlo <= 0.0)
         ratio[0] = infinity;  // phi = (r phi) / r is not defined at r = 0: exact evaluation there
+    // Steps, kinks and singular points: exact evaluation in the interval holding each (both
+    // intervals, if it is a node); and no interval wider than a tabulated function's knots.
+    for (double point : breakpoints) {
+        const double u = (point - rlo) / dr;
+        if (!(u >= -1e-9 && u < n + 1e-9))
+            continue;
+        const int k = std::min(n - 1, (int) std::floor(u));
+        ratio[std::max(0, k)] = infinity;
+        if (std::fabs(u - std::round(u)) <= 1e-9 * std::max(1.0, u)) {
+            const int node = (int) std::round(u);
+            for (int q = node - 1; q <= node; q++)
+                if (q >= 0 && q < n)
+                    ratio[q] = infinity;
+        }
+    }
+    if (dr > resolution * (1 + 1e-9))
+        std::fill(ratio.begin(), ratio.end(), infinity);
     // Intervals above the bound are flagged (NaN in c1 of the density functions, which both
     // passes read) and evaluated exactly; a grid may flag at most n / 32 of them.
     const int allowed = n / 32;
@@ -351,6 +362,15 @@ vector<double> CpuDensityTables::findKnotSpacings(const CustomDensityForce& forc
 bool CpuDensityTables::build(DensityExpressions& expressions, double cutoff, const vector<double>& knotSpacings,
                              std::string& description) {
     const double starts[] = {0.0, 1.0 / 64, 1.0 / 32, 1.0 / 16, 1.0 / 8, 1.0 / 4};
+    if (!provable) {
+        storage.clear();
+        offsets.clear();
+        coefficients = nullptr;
+        errorRatio = infinity;
+        exactIntervals = 0;
+        description = "not tabulated (" + unprovable + "): every pair is evaluated exactly";
+        return false;
+    }
     const char* setting = std::getenv("OPENMM_DENSITY_CPU_VERBOSE");
     bool verbose = (setting != NULL && setting[0] != 0 && setting[0] != '0');
     std::stringstream report;

@@ -5,6 +5,7 @@
 
 #include "CpuDensityPasses.h"
 #include "internal/DensityExpressions.h"
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -47,9 +48,12 @@ void hermiteTable(const std::function<double(double, double&)>& g, double lo, do
  * derivative error peaks) the tabulated value and derivative are compared with the exact ones,
  * and an interval meets the bound only if every error there is at most Tolerance times the larger of
  * the largest |g| (respectively |g'|) at the nodes beyond a quarter of its range (the cutoff, or
- * where g becomes identically zero if that is sooner) and that at the nodes of
- * the same or an adjacent sixteenth of the range (so relative to the function's magnitude
- * where pairs are, and relative to its local magnitude where it grows steeply at small r).
+ * where g becomes identically zero if that is sooner) and that at the interval's own two
+ * nodes (so relative to the function's magnitude where pairs are, and relative to its local
+ * magnitude where it grows steeply at small r: r^-12 near r = 0 is held to 1e-10 of its own
+ * value, not of the largest value of a sixteenth of the range).  Intervals holding a point
+ * where a function switches branch or is singular (setBreakpoints: a step, a kink, the end of
+ * a kernel's support or of a table's range), which no check point need see, are flagged.
  * An interval where the bound is not met (one holding a kink or a step of the function, or a
  * value that is not finite) is flagged: the pair loops evaluate pairs falling in it exactly
  * with Lepton, as they do pairs closer than rlo.  A grid is accepted when at most 1/32 of its
@@ -76,6 +80,18 @@ public:
      * before uniform ones.
      */
     static std::vector<double> findKnotSpacings(const CustomDensityForce& force, const std::vector<std::string>& expressions);
+    /**
+     * Where the functions switch branch or are singular (see TableBreakpoints): intervals
+     * holding such a point are evaluated exactly, and no interval is wider than resolution.
+     * With provable false (a switching point that cannot be located, for the reason why),
+     * build() makes no table.
+     */
+    void setBreakpoints(const std::vector<double>& points, double resolution, bool provable, const std::string& why) {
+        breakpoints = points;
+        this->resolution = resolution;
+        this->provable = provable;
+        unprovable = why;
+    }
     CpuDensity::Tables getTables() const;
     size_t getMemoryBytes() const {
         return storage.capacity() * sizeof(double) + offsets.capacity() * sizeof(int);
@@ -107,6 +123,10 @@ private:
     bool pairTimesR = false;
     std::string worstPlace;     // where tryGrid found its largest error (below the bound)
     std::string flaggedPlaces;  // and the first intervals it flagged (for OPENMM_DENSITY_CPU_VERBOSE)
+    std::vector<double> breakpoints;  // see setBreakpoints
+    double resolution = INFINITY;
+    bool provable = true;
+    std::string unprovable;
 };
 
 } // namespace DensityPlugin

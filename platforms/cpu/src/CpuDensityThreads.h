@@ -10,7 +10,9 @@
 
 #include "openmm/internal/ThreadPool.h"
 #include <atomic>
+#include <exception>
 #include <functional>
+#include <mutex>
 #include <thread>
 
 namespace DensityPlugin {
@@ -39,8 +41,23 @@ public:
             body(0);
             return;
         }
-        pool.execute([&](OpenMM::ThreadPool&, int thread) { body(thread); });
+        // An exception must not leave a pool thread (that ends the process): the first one
+        // is kept and rethrown here, on the calling thread, once every thread is done.
+        std::exception_ptr failure;
+        std::mutex failureLock;
+        pool.execute([&](OpenMM::ThreadPool&, int thread) {
+            try {
+                body(thread);
+            }
+            catch (...) {
+                std::lock_guard<std::mutex> guard(failureLock);
+                if (!failure)
+                    failure = std::current_exception();
+            }
+        });
         pool.waitForThreads();
+        if (failure)
+            std::rethrow_exception(failure);
     }
 private:
     OpenMM::ThreadPool& pool;

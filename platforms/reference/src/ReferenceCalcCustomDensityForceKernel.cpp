@@ -25,6 +25,15 @@ void throwNotFinite(const char* what, int particle, double rho) {
     throw OpenMMException(message.str());
 }
 
+// A pair force that is not finite (a derivative NaN or infinite where the value is finite,
+// e.g. sqrt(max(0, 0.5-r)) past r = 0.5) must stop the run, not fill the positions with NaN.
+void throwForceNotFinite(int i, int j, double r, double dEdr) {
+    std::stringstream message;
+    message << "CustomDensityForce: the force between particles " << i << " and " << j << " (r = " << r
+            << ") is not finite (dE/dr = " << dEdr << "); check the derivatives of the density and pair functions at this distance";
+    throw OpenMMException(message.str());
+}
+
 } // namespace
 
 void ReferenceCalcCustomDensityForceKernel::initialize(const System& system, const CustomDensityForce& force) {
@@ -108,6 +117,8 @@ double ReferenceCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* for
         }
         if (pair.r == 0.0)
             continue;  // coincident particles: no direction, no force
+        if (!std::isfinite(dEdr))
+            throwForceNotFinite(i, j, pair.r, dEdr);
         double scale = -dEdr / pair.r;  // force on i is scale * d
         if (forces != NULL) {
             Vec3 f = pair.d * scale;

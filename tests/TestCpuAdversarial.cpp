@@ -1,0 +1,303 @@
+/* Inputs chosen to break the CPU kernel's shortcuts (tables, padding, vector loops), on every
+ * instruction set this processor runs, each against the Reference kernel and a hand sum:
+ *  - coincident particles (r = 0 inside the cutoff): phi(0) and f(0) count;
+ *  - a particle at 1e30 nm (non-periodic): the list's padding particle must not be its neighbour;
+ *  - a step in f 1e-4 nm wide with a pair inside it: narrower than the tables' check points;
+ *  - a steep pair function, r^-12 with a pair at 0.003 nm: the 1e-8 contract holds there too;
+ *  - a kinked function whose switching argument is not linear in r: no table is used;
+ *  - a derivative that is NaN where the value is finite: the clear non-finite error;
+ *  - the same positions after other evaluations give the same forces: bitwise where the list is
+ *    rebuilt there, to round-off where a list built nearby is reused (another summation order). */
+
+#include "TestCpuUtilities.h"
+#include <iostream>
+
+using namespace CpuTest;
+using namespace DensityPlugin;
+using namespace OpenMM;
+using namespace std;
+
+namespace {
+
+struct Outcome {
+    double energy;
+    vector<Vec3> forces;
+    map<string, string> info;  // the CPU kernel's diagnostics
+};
+
+Outcome evaluateOn(const string& platform, function<CustomDensityForce*()> make, const vector<Vec3>& positions) {
+    unique_ptr<Run> run = makeRun(make, positions, NULL, platform);
+    State state = run->context->getState(State::Energy | State::Forces);
+    return Outcome{state.getPotentialEnergy(), state.getForces(), platform == "CPU" ? lastKernelInfo() : map<string, string>()};
+}
+
+// Reference and CPU (each instruction set) agree to tol, and Reference with the hand sum.
+void checkAll(function<CustomDensityForce*()> make, const vector<Vec3>& positions, double expected, double tol, const string& what) {
+    Outcome reference = evaluateOn("Reference", make, positions);
+    checkRelative(reference.energy, expected, 1e-12, what + ": Reference against the hand sum");
+    for (const string& isa : supportedInstructionSets()) {
+        ScopedEnvironment choose("OPENMM_DENSITY_CPU_ISA", isa);
+        Outcome cpu = evaluateOn("CPU", make, positions);
+        map<string, string>& info = cpu.info;
+        if (info["isa"] != isa)
+            fail(what + ": asked for " + isa + ", ran " + info["isa"]);
+        checkRelative(cpu.energy, reference.energy, tol, what + " (" + isa + "): energy");
+        if (maxNorm(reference.forces) > 0)
+            checkForces(cpu.forces, reference.forces, 1e-8, what + " (" + isa + "): forces");
+        else if (maxNorm(cpu.forces) != 0)
+            fail(what + " (" + isa + "): forces should be zero");
+        cout << what << " (" << isa << "): energy " << number(cpu.energy) << ", Reference " << number(reference.energy) << "; "
+             << info["tables"] << endl;
+    }
+}
+
+CustomDensityForce* baseForce(const string& f, const string& phi, CustomDensityForce::NonbondedMethod method, double cutoff) {
+    CustomDensityForce* force = new CustomDensityForce();
+    force->setEmbeddingFunction("0.5*rho+0.1*rho^2");
+    force->setDensityFunction(f);
+    force->setPairFunction(phi);
+    force->setNonbondedMethod(method);
+    force->setCutoffDistance(cutoff);
+    force->setIncludeSelfDensity(false);
+    return force;
+}
+
+double embedding(double rho) {
+    return 0.5 * rho + 0.1 * rho * rho;
+}
+
+void testCoincident() {
+    // Two particles at one point, plus a dense cluster with several coincident pairs (segments
+    // longer than one vector of every instruction set).
+    vector<Vec3> positions = {Vec3(0.2, 0.3, 0.1), Vec3(0.2, 0.3, 0.1)};
+    auto make = [&]() {
+        CustomDensityForce* force = baseForce("lucy2d(r,0.5)", "lucy2d(r,0.5)", CustomDensityForce::CutoffNonPeriodic, 0.5);
+        for (size_t i = 0; i < 2; i++)
+            force->addParticle(0, 1.0);
+        return force;
+    };
+    double w0 = kernelValue("lucy2d", 0.0, 0.5);
+    checkAll(make, positions, 2 * embedding(w0) + w0, 1e-12, "two coincident particles");
+    Random random(3);
+    vector<Vec3> cluster;
+    for (int i = 0; i < 40; i++) {
+        Vec3 p(random.uniform() * 0.6, random.uniform() * 0.6, random.uniform() * 0.6);
+        cluster.push_back(p);
+        if (i % 3 == 0)
+            cluster.push_back(p);
+    }
+    auto makeCluster = [&]() {
+        CustomDensityForce* force = baseForce("lucy3d(r,0.5)", "0.3*lucy3d(r,0.5)", CustomDensityForce::CutoffNonPeriodic, 0.5);
+        for (size_t i = 0; i < cluster.size(); i++)
+            force->addParticle(0, 1.0);
+        return force;
+    };
+    double e = 0;
+    vector<double> rho(cluster.size(), 0.0);
+    for (size_t i = 0; i < cluster.size(); i++)
+        for (size_t j = i + 1; j < cluster.size(); j++) {
+            Vec3 d = cluster[i] - cluster[j];
+            double r = sqrt(d.dot(d));
+            if (r < 0.5) {
+                double w = kernelValue("lucy3d", r, 0.5);
+                rho[i] += w;
+                rho[j] += w;
+                e += 0.3 * w;
+            }
+        }
+    for (double x : rho)
+        e += embedding(x);
+    checkAll(makeCluster, cluster, e, 1e-10, "cluster with coincident pairs");
+}
+
+void testFarParticle() {
+    // Two coincident particles at 1e30 nm (where a fixed padding particle would sit), a pair
+    // near the origin.
+    vector<Vec3> positions = {Vec3(1e30, 1e30, 1e30), Vec3(1e30, 1e30, 1e30), Vec3(0, 0, 0), Vec3(0.3, 0, 0)};
+    auto make = [&]() {
+        CustomDensityForce* force = baseForce("lucy3d(r,1)", "lucy3d(r,1)", CustomDensityForce::CutoffNonPeriodic, 1.0);
+        for (size_t i = 0; i < positions.size(); i++)
+            force->addParticle(0, 1.0);
+        return force;
+    };
+    double w0 = kernelValue("lucy3d", 0.0, 1.0), w = kernelValue("lucy3d", 0.3, 1.0);
+    checkAll(make, positions, 2 * embedding(w0) + w0 + 2 * embedding(w) + w, 1e-12, "particles at 1e30 nm");
+}
+
+vector<Vec3> line(const vector<double>& x) {
+    vector<Vec3> positions;
+    for (double v : x)
+        positions.push_back(Vec3(v, 0.01 * positions.size(), 0));
+    return positions;
+}
+
+double pairSum(const vector<Vec3>& positions, double cutoff, function<double(double)> f, function<double(double)> phi) {
+    double e = 0;
+    vector<double> rho(positions.size(), 0.0);
+    for (size_t i = 0; i < positions.size(); i++)
+        for (size_t j = i + 1; j < positions.size(); j++) {
+            Vec3 d = positions[i] - positions[j];
+            double r = sqrt(d.dot(d));
+            if (r < cutoff) {
+                rho[i] += f(r);
+                rho[j] += f(r);
+                e += phi(r);
+            }
+        }
+    for (double x : rho)
+        e += embedding(x);
+    return e;
+}
+
+void testNarrowStep() {
+    // f has a plateau 1e-4 nm wide at 0.3 nm, 1e6 high; one pair sits on it.
+    vector<Vec3> positions = {Vec3(0, 0, 0), Vec3(0.30005, 0, 0), Vec3(0.9, 0, 0), Vec3(0.5, 0.6, 0), Vec3(1.2, 0.4, 0.3)};
+    const string f = "lucy3d(r,1.2)+1e6*step(r-0.3)*step(0.3001-r)";
+    auto make = [&]() {
+        CustomDensityForce* force = baseForce(f, "0.2*lucy3d(r,1.2)", CustomDensityForce::CutoffNonPeriodic, 1.2);
+        for (size_t i = 0; i < positions.size(); i++)
+            force->addParticle(0, 1.0);
+        return force;
+    };
+    auto fr = [](double r) { return kernelValue("lucy3d", r, 1.2) + (r >= 0.3 && r <= 0.3001 ? 1e6 : 0.0); };
+    auto phir = [](double r) { return 0.2 * kernelValue("lucy3d", r, 1.2); };
+    double expected = pairSum(positions, 1.2, fr, phir);
+    double smooth = pairSum(positions, 1.2, [](double r) { return kernelValue("lucy3d", r, 1.2); }, phir);
+    if (!(expected - smooth > 1e5))
+        fail("narrow step: the plateau should change the energy by about 1e6");
+    checkAll(make, positions, expected, 1e-8, "a step in f 1e-4 nm wide");
+    // The same plateau where its edges are not linear in r (r^2): its place is not proved, so
+    // no table is used (every pair exact).
+    const string f2 = "lucy3d(r,1.2)+1e6*step(r^2-0.09)*step(0.09006-r^2)";
+    auto make2 = [&]() {
+        CustomDensityForce* force = baseForce(f2, "0.2*lucy3d(r,1.2)", CustomDensityForce::CutoffNonPeriodic, 1.2);
+        for (size_t i = 0; i < positions.size(); i++)
+            force->addParticle(0, 1.0);
+        return force;
+    };
+    auto fr2 = [](double r) { return kernelValue("lucy3d", r, 1.2) + (r * r >= 0.09 && r * r <= 0.09006 ? 1e6 : 0.0); };
+    checkAll(make2, positions, pairSum(positions, 1.2, fr2, phir), 1e-8, "a step in f at r^2 = 0.09");
+    map<string, string> info = evaluateOn("CPU", make2, positions).info;
+    if (info["tabulated"] != "0")
+        fail("a step at a point not linear in r should not be tabulated: " + info["tables"]);
+}
+
+void testSteepPair() {
+    // r^-12 with one pair at 0.003 nm: the energy is that pair's, held to the 1e-8 contract.
+    vector<Vec3> positions = {Vec3(0, 0, 0), Vec3(0.003, 0, 0), Vec3(0.5, 0.1, 0), Vec3(0.2, 0.6, 0.1), Vec3(0.8, 0.7, 0.2),
+                              Vec3(0.35, 0.35, 0.4)};
+    auto make = [&]() {
+        CustomDensityForce* force = baseForce("lucy3d(r,1)", "1e-20*r^-12", CustomDensityForce::CutoffNonPeriodic, 1.0);
+        for (size_t i = 0; i < positions.size(); i++)
+            force->addParticle(0, 1.0);
+        return force;
+    };
+    double expected = pairSum(positions, 1.0, [](double r) { return kernelValue("lucy3d", r, 1.0); },
+                              [](double r) { return 1e-20 * pow(r, -12.0); });
+    checkAll(make, positions, expected, 1e-10, "r^-12 with a pair at 0.003 nm");
+    // ... and with many ordinary pairs around it (so that tables are worth building).
+    Random random(11);
+    Vec3 box[3] = {Vec3(3, 0, 0), Vec3(0, 3, 0), Vec3(0, 0, 3)};
+    vector<Vec3> many = randomPoints(random, 300, box, 0, 0.05);
+    many.push_back(many[0] + Vec3(0.003, 0, 0));
+    many.push_back(many[1] + Vec3(0, 0.0071, 0));
+    auto makeMany = [&]() {
+        CustomDensityForce* force = baseForce("lucy3d(r,1)", "1e-20*r^-12", CustomDensityForce::CutoffNonPeriodic, 1.0);
+        for (size_t i = 0; i < many.size(); i++)
+            force->addParticle(0, 1.0);
+        return force;
+    };
+    double manyExpected = pairSum(many, 1.0, [](double r) { return kernelValue("lucy3d", r, 1.0); },
+                                  [](double r) { return 1e-20 * pow(r, -12.0); });
+    checkAll(makeMany, many, manyExpected, 1e-10, "r^-12, 302 particles, pairs at 0.003 and 0.0071 nm");
+}
+
+void testNaNDerivative() {
+    // sqrt(max(0, 0.5-r)) is 0 past r = 0.5, but its derivative there is NaN (inf * 0).
+    vector<Vec3> positions = {Vec3(0, 0, 0), Vec3(0.7, 0, 0), Vec3(0.2, 0.2, 0)};
+    auto make = [&]() {
+        CustomDensityForce* force = baseForce("lucy3d(r,1)", "sqrt(max(0,0.5-r))", CustomDensityForce::CutoffNonPeriodic, 1.0);
+        for (size_t i = 0; i < positions.size(); i++)
+            force->addParticle(0, 1.0);
+        return force;
+    };
+    vector<string> platforms = {"Reference"};
+    for (const string& isa : supportedInstructionSets())
+        platforms.push_back("CPU:" + isa);
+    for (const string& tabulate : {"1", "0"})
+        for (const string& name : platforms) {
+            ScopedEnvironment tables("OPENMM_DENSITY_CPU_TABLES", tabulate);
+            ScopedEnvironment isa("OPENMM_DENSITY_CPU_ISA", name == "Reference" ? "" : name.substr(4));
+            unique_ptr<Run> run = makeRun(make, positions, NULL, name == "Reference" ? "Reference" : "CPU");
+            DensityTest::assertThrowsWith([&]() { run->context->getState(State::Forces); }, "is not finite", "NaN derivative on " + name);
+            DensityTest::assertThrowsWith([&]() { run->context->getState(State::Forces); }, "particles 0 and 1", "NaN derivative on " + name);
+            // A run stops with the error instead of moving particles to NaN.
+            DensityTest::assertThrowsWith([&]() { run->integrator->step(1); }, "is not finite", "step with a NaN derivative on " + name);
+        }
+}
+
+void testSameForcesAfterHistory() {
+    // EAM-like model (F nonlinear, f and phi tabulated): evaluate at P, then elsewhere (other
+    // densities: before, F's tables were built for them and then used at P), then at P again.
+    // When the neighbour list is rebuilt at P, the result must be the same bits; when a list
+    // built elsewhere is still valid at P, its sums run in another order: round-off only.
+    Random random(21);
+    Vec3 box[3] = {Vec3(2.5, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 2.5)};
+    vector<Vec3> positions = randomPoints(random, 400, box, 0, 0.12);
+    auto make = [&]() {
+        CustomDensityForce* force = new CustomDensityForce();
+        force->setEmbeddingFunction("-sqrt(rho+0.1)+0.01*rho^2");
+        force->setDensityFunction("exp(-3*r)*lucy3d(r,0.9)");
+        force->setPairFunction("0.1*lucy3d(r,0.9)/(r+0.05)");
+        force->setNonbondedMethod(CustomDensityForce::CutoffPeriodic);
+        force->setCutoffDistance(0.9);
+        for (size_t i = 0; i < positions.size(); i++)
+            force->addParticle(0, 1.0);
+        return force;
+    };
+    for (const string& isa : supportedInstructionSets()) {
+        ScopedEnvironment choose("OPENMM_DENSITY_CPU_ISA", isa);
+        unique_ptr<Run> run = makeRun(make, positions, box, "CPU");
+        State first = run->context->getState(State::Forces | State::Energy);
+        vector<Vec3> squeezed = positions;
+        for (Vec3& p : squeezed)
+            p *= 0.97;  // every density changes; the list is rebuilt
+        run->context->setPositions(squeezed);
+        run->context->getState(State::Forces | State::Energy);
+        run->context->setPositions(positions);  // moved back by more than the skin: rebuilt at P
+        State again = run->context->getState(State::Forces | State::Energy);
+        if (again.getPotentialEnergy() != first.getPotentialEnergy())
+            fail(isa + ": the energy at the same positions changed after other evaluations: " + number(first.getPotentialEnergy()) +
+                 " then " + number(again.getPotentialEnergy()));
+        for (size_t i = 0; i < positions.size(); i++)
+            if (!(again.getForces()[i] == first.getForces()[i]))
+                fail(isa + ": the force on particle " + to_string(i) + " at the same positions changed after other evaluations");
+        // A list built at nearby positions and still valid at P: the same sums in another order.
+        vector<Vec3> nudged = positions;
+        for (Vec3& p : nudged)
+            p += Vec3(1e-3, -2e-3, 5e-4);
+        run->context->setPositions(squeezed);
+        run->context->getState(State::Energy);
+        run->context->setPositions(nudged);
+        run->context->getState(State::Energy);
+        run->context->setPositions(positions);
+        State reused = run->context->getState(State::Forces | State::Energy);
+        checkRelative(reused.getPotentialEnergy(), first.getPotentialEnergy(), 1e-14, isa + ": energy from a reused list");
+        checkForces(reused.getForces(), first.getForces(), 1e-13, isa + ": forces from a reused list");
+    }
+}
+
+} // namespace
+
+void runTests() {
+    unsetenv("OPENMM_DENSITY_CPU_TABLES");
+    unsetenv("OPENMM_DENSITY_CPU_ISA");
+    testCoincident();
+    testFarParticle();
+    testNarrowStep();
+    testSteepPair();
+    testNaNDerivative();
+    testSameForcesAfterHistory();
+}
+
+DENSITY_TEST_MAIN(runTests)

@@ -1,0 +1,53 @@
+/* Fuzz target: the three expressions of a CustomDensityForce (F, f and phi: the input's first
+ * three lines), with a global parameter `a` and tables `tab` (Continuous1DFunction), `disc`
+ * (Discrete1DFunction) and `grid` (Continuous2DFunction) available, through the force's
+ * validation and one energy evaluation on the Reference and CPU platforms, for a few particles
+ * of two types under a cutoff (so the CPU kernel builds its tables). */
+
+#include "FuzzCommon.h"
+#include "CustomDensityForce.h"
+#include "openmm/TabulatedFunction.h"
+#include <cstddef>
+#include <cstdint>
+
+using namespace DensityPlugin;
+using namespace OpenMM;
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    if (size > 400)
+        return 0;  // long inputs only nest deeper: Lepton's recursion, not ours
+    DensityFuzz::loadPlugins();
+    std::string text(reinterpret_cast<const char*>(data), size);
+    std::vector<std::string> lines(3);
+    size_t line = 0;
+    for (char c : text) {
+        if (c == '\n' && line < 2)
+            line++;
+        else
+            lines[line] += c;
+    }
+    System system;
+    std::vector<Vec3> positions = {Vec3(0, 0, 0), Vec3(0.31, 0, 0), Vec3(0, 0.42, 0.1), Vec3(0.2, 0.2, 0.2), Vec3(0.2, 0.2, 0.2)};
+    for (size_t i = 0; i < positions.size(); i++)
+        system.addParticle(1.0);
+    CustomDensityForce* force = new CustomDensityForce();
+    system.addForce(force);
+    try {
+        force->addGlobalParameter("a", 0.7);
+        force->addTabulatedFunction("tab", new Continuous1DFunction({1.0, 0.5, 0.2, 0.1, 0.0}, 0.0, 1.0));
+        force->addTabulatedFunction("disc", new Discrete1DFunction({1, 2, 3, 4, 5}));
+        force->addTabulatedFunction("grid", new Continuous2DFunction(2, 2, {0, 1, 1, 2}, 0, 1, 0, 1));
+        force->setEmbeddingFunction(lines[0]);
+        force->setDensityFunction(lines[1]);
+        force->setPairFunction(lines[2]);
+        force->setNonbondedMethod(CustomDensityForce::CutoffNonPeriodic);
+        force->setCutoffDistance(0.6);
+        for (size_t i = 0; i < positions.size(); i++)
+            force->addParticle(i % 2, 1.0 + 0.5 * (i % 3));
+    }
+    catch (const OpenMMException&) {
+        return 0;
+    }
+    DensityFuzz::evaluateEverywhere(system, positions);
+    return 0;
+}
