@@ -1,7 +1,7 @@
 /* Tabulated functions that report their errors instead of throwing through Lepton's code. */
 
 #include "internal/GuardedTableFunction.h"
-#include "internal/KernelFunctions.h"
+#include "internal/ExpressionErrors.h"
 #include <exception>
 #include <limits>
 #include <sstream>

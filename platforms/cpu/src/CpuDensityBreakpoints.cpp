@@ -2,6 +2,7 @@
 
 #include "CpuDensityBreakpoints.h"
 #include "LammpsSplineFunction.h"
+#include "internal/PiecewiseCubicFunction.h"
 #include "internal/SmoothingKernel.h"
 #include "lepton/CustomFunction.h"
 #include "lepton/Operation.h"
@@ -138,21 +139,30 @@ bool gridOf(const ExpressionTreeNode& node, Search& search, double offset, doubl
 
 } // namespace
 
-void TableBreakpoints::initialize(const CustomDensityForce& force, const vector<string>& expressions) {
+void TableBreakpoints::initialize(const DensityModel& model, const vector<int>& functionIndices) {
     map<string, Lepton::CustomFunction*> functions;
     kernelNames = SmoothingKernel::names();
     for (const string& name : kernelNames)
         functions[name] = new Stand(2);
     tables.clear();
-    for (int i = 0; i < force.getNumTabulatedFunctions(); i++) {
-        const OpenMM::TabulatedFunction& function = force.getTabulatedFunction(i);
-        Table table{force.getTabulatedFunctionName(i), 2, 0.0, 0.0, 0.0, 0};
+    for (int i = 0; i < model.getNumTables(); i++) {
+        const OpenMM::TabulatedFunction& function = model.getTable(i);
+        Table table{model.getTableName(i), 2, 0.0, 0.0, 0.0, 0};
         int arguments = 1;
         if (const OpenMM::Continuous1DFunction* c = dynamic_cast<const OpenMM::Continuous1DFunction*>(&function)) {
             vector<double> values;
             c->getFunctionParameters(values, table.lo, table.hi);
             table.kind = 0;
             table.spacing = (values.size() > 1 ? (table.hi - table.lo) / (values.size() - 1) : 0.0);
+        }
+        else if (const PiecewiseCubicFunction* p = dynamic_cast<const PiecewiseCubicFunction*>(&function)) {
+            // Smooth between its knots; it switches (to zero, or to a line) where its table ends.
+            table.kind = 0;
+            table.lo = p->getOrigin();
+            table.hi = std::min(p->getZeroFrom(), p->getLinearFrom());
+            if (!std::isfinite(table.hi))
+                table.hi = p->getOrigin() + p->getNumIntervals() * p->getSpacing();
+            table.spacing = p->getSpacing();
         }
         else if (const LammpsSplineFunction* l = dynamic_cast<const LammpsSplineFunction*>(&function)) {
             table.kind = 0;
@@ -176,6 +186,10 @@ void TableBreakpoints::initialize(const CustomDensityForce& force, const vector<
             functions[table.name] = new Stand(arguments);
         tables.push_back(table);
     }
+    vector<string> expressions;
+    for (int index : functionIndices)
+        if (index >= 0 && model.getFunction(index).defined)
+            expressions.push_back(model.getFunction(index).expression);
     parsed.clear();
     for (const string& expression : expressions) {
         if (expression.empty())

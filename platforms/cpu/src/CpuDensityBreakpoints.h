@@ -4,7 +4,7 @@
 /* Where the density and pair functions of r are not smooth: the points a table must not
  * interpolate across. */
 
-#include "CustomDensityForce.h"
+#include "internal/DensityModel.h"
 #include "lepton/ParsedExpression.h"
 #include <string>
 #include <vector>
@@ -30,8 +30,9 @@ namespace DensityPlugin {
  */
 class TableBreakpoints {
 public:
-    /** Parse the density and pair functions (those of the types present). */
-    void initialize(const CustomDensityForce& force, const std::vector<std::string>& expressions);
+    /** Parse the model's functions of the given indices (f and phi of the types present; -1:
+     * none) from their text, with the built-in kernels as functions (not expanded). */
+    void initialize(const DensityModel& model, const std::vector<int>& functions);
     /**
      * For the given global parameter values: the distances in (0, cutoff) where some function
      * switches branch or is singular (sorted), and the finest knot spacing of a tabulated
