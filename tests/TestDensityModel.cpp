@@ -170,7 +170,7 @@ static void testAll() {
     testKernelsExpanded();
     testPiecewiseCubic();
     testSharedFunctions();
-    for (const string& platform : DensityTest::testPlatforms()) {
+    for (const string& platform : {string("Reference"), string("CPU")}) {  // both kernels
         testNotFiniteConstants(platform);
         testNesting(platform);
     }

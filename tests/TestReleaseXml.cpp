@@ -72,7 +72,7 @@ static void testRelease() {
     stringstream rewritten;
     XmlSerializer::serialize<System>(system.get(), "System", rewritten);
     unique_ptr<System> again(XmlSerializer::deserialize<System>(rewritten));
-    for (const string& platform : DensityTest::testPlatforms()) {
+    for (const string& platform : {string("Reference"), string("CPU")}) {  // both kernels
         cout << platform << ":" << endl;
         double found[3], reloaded[3];
         evaluate(*system, *state, platform, found);

@@ -96,3 +96,36 @@ def test_malformed_xml_attribute_is_refused(attribute, value):
     bad = xml[:at] + value + xml[xml.index('"', at):]
     with pytest.raises(openmm.OpenMMException, match="%s=\"%s\"" % (attribute, value)):
         openmm.XmlSerializer.deserialize(bad)
+
+
+def test_cpu_kernel_info_from_two_threads():
+    import threading
+    import openmmdensity
+    force = CustomDensityForce()
+    force.setEmbeddingFunction("0.5*(rho-1)^2")
+    force.setDensityFunction("lucy3d(r,1)")
+    force.setNonbondedMethod(CustomDensityForce.CutoffNonPeriodic)
+    force.setCutoffDistance(1.0)
+    system = openmm.System()
+    for _ in range(3):
+        system.addParticle(1.0)
+        force.addParticle(0, 1.0)
+    system.addForce(force)
+    context = openmm.Context(system, openmm.VerletIntegrator(0.001), openmm.Platform.getPlatformByName("CPU"))
+    context.setPositions([openmm.Vec3(0, 0, 0), openmm.Vec3(0.5, 0, 0), openmm.Vec3(0, 0.5, 0)])
+    context.getState(getEnergy=True)
+    expected = openmmdensity.cpuKernelInfo()
+    bad = []
+
+    def ask():
+        for _ in range(300):
+            info = openmmdensity.cpuKernelInfo()
+            if info.get("isa") != expected.get("isa") or info.get("particles") != expected.get("particles"):
+                bad.append(info)
+
+    threads = [threading.Thread(target=ask) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not bad, bad[:1]

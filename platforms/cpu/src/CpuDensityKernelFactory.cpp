@@ -49,10 +49,11 @@ KernelImpl* CpuDensityKernelFactory::createKernelImpl(std::string name, const Pl
  * "key=value" lines about the CPU kernel that executed last in this process - isa, threads,
  * particles, tabulated (1/0), listBuilds, tableBuilds, memoryBytes, tables (a description),
  * listEntries, listPadding, listSegments and, when tabulated, intervals, rlo, errorRatio,
- * exactIntervals.  The text stays valid until the next call.
+ * exactIntervals.  The text stays valid until the same thread calls again (one buffer per
+ * thread: two threads asking at once each get their own text).
  */
 extern "C" OPENMM_EXPORT const char* openmmDensityCpuLastKernelInfo() {
-    static std::string text;
+    static thread_local std::string text;
     text = CpuCalcCustomDensityForceKernel::describeLastKernel();
     return text.c_str();
 }
