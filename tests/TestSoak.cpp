@@ -87,7 +87,7 @@ void testCopper() {
     run->context->setVelocitiesToTemperature(600, 3);  // equipartition brings it to about 300 K
     run->integrator->step(1000);
     double d = drift(*run, 10000, n, dt, "Cu_u3 4000 atoms, 300 K, NVE at 1 fs");
-    const double bound = 0.05;
+    const double bound = 0.05;  // measured 0.0048 kJ/mol per atom per ns (fluctuation 5e-5 kJ/mol)
     if (!(fabs(d) < bound))
         fail("Cu_u3 NVE drift " + number(d) + " kJ/mol per atom per ns, bound " + number(bound));
 }
@@ -115,7 +115,7 @@ void testDrop() {
     run->context->setVelocities(v);
     run->integrator->step(1000);
     double d = drift(*run, 20000, n, dt, "2D Lucy drop, " + to_string(n) + " particles, NVE");
-    const double bound = 0.05;
+    const double bound = 2e-6;  // measured -1.9e-7 (fluctuation about the line 3e-8)
     if (!(fabs(d) < bound))
         fail("2D drop NVE drift " + number(d) + " energy units per particle per ns, bound " + number(bound));
 }
