@@ -29,7 +29,10 @@ inline void loadPlugins() {
 
 /** Evaluate the energy and forces of system at positions on Reference and CPU (one thread);
  * OpenMMExceptions are swallowed (the answer to bad input), everything else propagates. */
-inline void evaluateEverywhere(const OpenMM::System& system, const std::vector<OpenMM::Vec3>& positions) {
+inline void evaluateEverywhere(const OpenMM::System& system, const std::vector<OpenMM::Vec3>& positions, bool tables = true) {
+    // Building the CPU kernel's tables costs far more than an evaluation: an input may skip them
+    // (every pair exact), so that the run tries many more inputs.
+    setenv("OPENMM_DENSITY_CPU_TABLES", tables ? "1" : "0", 1);
     for (const char* name : {"Reference", "CPU"}) {
         try {
             OpenMM::Platform& platform = OpenMM::Platform::getPlatformByName(name);

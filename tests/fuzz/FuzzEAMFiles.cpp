@@ -48,6 +48,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         positions.push_back(Vec3(0.18 * (i % 2), 0.18 * ((i / 2) % 2), 0.18 * (i / 4)) + Vec3(0.01 * i, 0, 0));
     }
     system.addForce(force.release());
-    DensityFuzz::evaluateEverywhere(system, positions);
+    DensityFuzz::evaluateEverywhere(system, positions, size % 8 == 0);  // tables for one input in 8
     return 0;
 }

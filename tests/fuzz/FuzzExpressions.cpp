@@ -48,6 +48,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     catch (const OpenMMException&) {
         return 0;
     }
-    DensityFuzz::evaluateEverywhere(system, positions);
+    DensityFuzz::evaluateEverywhere(system, positions, size % 8 == 0);  // tables for one input in 8
     return 0;
 }
