@@ -1,0 +1,795 @@
+/* The common-compute CustomDensityForce kernel: host side (arrays, code generation, passes). */
+
+#include "CommonCalcCustomDensityForceKernel.h"
+#include "CommonDensityKernelSources.h"
+#include "internal/PiecewiseCubicFunction.h"
+#include "internal/NeighborSearch.h"
+#include "openmm/OpenMMException.h"
+#include "openmm/common/ComputeForceInfo.h"
+#include "openmm/common/ContextSelector.h"
+#include "openmm/common/ExpressionUtilities.h"
+#include "openmm/internal/ContextImpl.h"
+#include "lepton/Operation.h"
+#include "lepton/ParsedExpression.h"
+#include "lepton/Parser.h"
+#include <algorithm>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+using namespace DensityPlugin;
+using namespace OpenMM;
+using std::map;
+using std::pair;
+using std::string;
+using std::stringstream;
+using std::vector;
+
+namespace {
+
+/** Threads per work group of the tile passes: one per atom of a block. */
+const int TileSize = 32;
+
+bool isZero(const Lepton::ParsedExpression& expression) {
+    const Lepton::Operation& op = expression.getRootNode().getOperation();
+    return op.getId() == Lepton::Operation::CONSTANT && dynamic_cast<const Lepton::Operation::Constant&>(op).getValue() == 0.0;
+}
+
+std::mutex lastKernelMutex;
+std::string lastKernelInfo;
+
+/** Download a float or double array as doubles. */
+void downloadAsDouble(ComputeArray& array, vector<double>& values) {
+    if (array.getElementSize() == sizeof(double)) {
+        array.download(values);
+        return;
+    }
+    vector<float> floats;
+    array.download(floats);
+    values.assign(floats.begin(), floats.end());
+}
+
+/** The calls of the named tables in a tree (value and derivative nodes), each once. */
+void findTableCalls(const Lepton::ExpressionTreeNode& node, const vector<string>& names, vector<const Lepton::ExpressionTreeNode*>& calls) {
+    const Lepton::Operation& op = node.getOperation();
+    if (op.getId() == Lepton::Operation::CUSTOM && std::find(names.begin(), names.end(), op.getName()) != names.end()) {
+        for (const Lepton::ExpressionTreeNode* known : calls)
+            if (*known == node)
+                return;
+        calls.push_back(&node);
+        return;
+    }
+    for (const Lepton::ExpressionTreeNode& child : node.getChildren())
+        findTableCalls(child, names, calls);
+}
+
+} // namespace
+
+/** Tells OpenMM's atom reordering which particles this force treats alike (same type and weight). */
+class CommonCalcCustomDensityForceKernel::ForceInfo : public ComputeForceInfo {
+public:
+    explicit ForceInfo(const CustomDensityForce& force) {
+        update(force);
+    }
+    void update(const CustomDensityForce& force) {
+        type.resize(force.getNumParticles());
+        weight.resize(force.getNumParticles());
+        for (int i = 0; i < force.getNumParticles(); i++)
+            force.getParticleParameters(i, type[i], weight[i]);
+    }
+    bool areParticlesIdentical(int particle1, int particle2) override {
+        return type[particle1] == type[particle2] && weight[particle1] == weight[particle2];
+    }
+private:
+    vector<int> type;
+    vector<double> weight;
+};
+
+/** Keeps the per-particle arrays in the context's atom order when OpenMM reorders atoms. */
+class CommonCalcCustomDensityForceKernel::ReorderListener : public ComputeContext::ReorderListener {
+public:
+    explicit ReorderListener(CommonCalcCustomDensityForceKernel& owner) : owner(owner) {
+    }
+    void execute() override {
+        owner.needSort = true;  // our order refers to the context's: make a new one
+    }
+private:
+    CommonCalcCustomDensityForceKernel& owner;
+};
+
+CommonCalcCustomDensityForceKernel::CommonCalcCustomDensityForceKernel(string name, const Platform& platform, ComputeContext& cc,
+                                                                       const System& system)
+    : CalcCustomDensityForceKernel(name, platform), cc(cc), compiled(false), hasAnalysisProgram(false), needSort(true),
+      evaluationsSinceSort(0), info(NULL) {
+}
+
+CommonCalcCustomDensityForceKernel::~CommonCalcCustomDensityForceKernel() {
+}
+
+void CommonCalcCustomDensityForceKernel::initialize(const System& system, const CustomDensityForce& force) {
+    ContextSelector selector(cc);
+    if (cc.getNumContexts() > 1)
+        throw OpenMMException("CustomDensityForce: the " + getPlatform().getName() +
+                              " kernel runs on one device; select a single device (DeviceIndex property)");
+    if (!cc.getSupports64BitGlobalAtomics())
+        throw OpenMMException("CustomDensityForce: the " + getPlatform().getName() +
+                              " device lacks 64-bit integer atomics, which the kernel's fixed-point sums need");
+    // The shared model checks the expressions (unknown variables, missing functions, ...)
+    // with the same messages on every platform, expands the built-in kernels and gives the
+    // differentiated trees, compact types and weights.
+    model = std::make_shared<DensityModel>(force);
+    method = model->getNonbondedMethod();
+    cutoff = model->getCutoff();
+    includeSelf = model->getIncludeSelfDensity();
+    numAtoms = cc.getNumAtoms();
+    numBlocks = (numAtoms + TileSize - 1) / TileSize;
+    globalValues = model->getParameterDefaults();
+    model->checkParameters(globalValues);
+    for (int i = 0; i < force.getNumEnergyParameterDerivatives(); i++)
+        cc.addEnergyParameterDerivative(force.getEnergyParameterDerivativeName(i));
+
+    // Device arrays.  Per-particle arrays are padded to whole blocks (the tiles read them).
+    int padded = cc.getPaddedNumAtoms();
+    bool useDouble = cc.getUseDoublePrecision();
+    int realSize = useDouble ? sizeof(double) : sizeof(float);
+    int mixedSize = (useDouble || cc.getUseMixedPrecision()) ? sizeof(double) : sizeof(float);
+    particleType.initialize<int>(cc, padded, "densityParticleType");
+    particleWeight.initialize(cc, padded, realSize, "densityParticleWeight");
+    rhoFixed.initialize<long long>(cc, padded, "densityRhoFixed");
+    rho.initialize(cc, padded, mixedSize, "densityRho");
+    dFdrho.initialize(cc, padded, realSize, "densityEmbeddingDerivative");
+    blockCenter.initialize(cc, numBlocks, 4 * realSize, "densityBlockCenter");
+    blockHalfWidth.initialize(cc, numBlocks, 4 * realSize, "densityBlockHalfWidth");
+    long long allBlockPairs = (long long) numBlocks * (numBlocks + 1) / 2;
+    // A first guess for the list; it grows when an evaluation finds it too short.
+    maxBlockPairs = (int) std::min(allBlockPairs, std::max(1024LL, 48LL * numBlocks));
+    if (method == CustomDensityForce::NoCutoff)
+        maxBlockPairs = (int) std::min<long long>(allBlockPairs, std::numeric_limits<int>::max());
+    blockPairs.initialize(cc, maxBlockPairs, 2 * sizeof(int), "densityBlockPairs");
+    status.initialize<int>(cc, 5, "densityStatus");  // STATUS_SIZE (densityCommon.cc)
+    globals.initialize(cc, std::max<int>(1, globalValues.size()), realSize, "densityGlobals");
+    sortedPositions.initialize(cc, padded, 4 * realSize, "densitySortedPositions");
+    sortedToDeviceArray.initialize<int>(cc, padded, "densitySortedToDevice");
+    sortedToDevice.resize(padded);
+    for (int k = 0; k < padded; k++)
+        sortedToDevice[k] = k;
+    sortedToDeviceArray.upload(sortedToDevice);
+    uploadParticleParameters();
+    info = new ForceInfo(force);
+    cc.addForce(info);
+    cc.addReorderListener(new ReorderListener(*this));
+}
+
+void CommonCalcCustomDensityForceKernel::uploadParticleParameters() {
+    // Sorted slot k holds the user's particle userIndex(k); padding slots get weight 0.
+    const vector<int>& type = model->getParticleTypeIndices();
+    const vector<double>& weight = model->getParticleWeights();
+    int padded = cc.getPaddedNumAtoms();
+    vector<int> deviceType(padded, 0);
+    vector<double> deviceWeight(padded, 0.0);
+    for (int k = 0; k < numAtoms; k++) {
+        deviceType[k] = type[userIndex(k)];
+        deviceWeight[k] = weight[userIndex(k)];
+    }
+    particleType.upload(deviceType);
+    particleWeight.upload(deviceWeight, true);
+}
+
+int CommonCalcCustomDensityForceKernel::userIndex(int k) const {
+    return cc.getAtomIndex()[sortedToDevice[k]];
+}
+
+void CommonCalcCustomDensityForceKernel::sortAtoms(ContextImpl& context) {
+    // Morton (Z-order) codes of the positions on a 1024^3 grid over their bounding box (in
+    // the box for periodic systems): consecutive atoms of this order are close in space, so
+    // the blocks of 32 are compact and few block pairs are within the cutoff.
+    vector<Vec3> positions;
+    context.getPositions(positions);
+    Vec3 box[3];
+    cc.getPeriodicBoxVectors(box[0], box[1], box[2]);
+    bool periodic = (method == CustomDensityForce::CutoffPeriodic);
+    Vec3 low(1e300, 1e300, 1e300), high(-1e300, -1e300, -1e300);
+    for (Vec3& p : positions) {
+        if (periodic)
+            for (int k = 2; k >= 0; k--)
+                p -= box[k] * std::floor(p[k] / box[k][k]);
+        for (int k = 0; k < 3; k++)
+            if (std::isfinite(p[k])) {
+                low[k] = std::min(low[k], p[k]);
+                high[k] = std::max(high[k], p[k]);
+            }
+    }
+    vector<pair<unsigned long long, int> > codes(numAtoms);
+    for (int i = 0; i < numAtoms; i++) {
+        unsigned long long code = 0;
+        int cell[3];
+        for (int k = 0; k < 3; k++) {
+            double extent = high[k] - low[k];
+            double x = (std::isfinite(positions[i][k]) && extent > 0 ? (positions[i][k] - low[k]) / extent : 0.0);
+            cell[k] = std::min(1023, std::max(0, (int) (x * 1024)));
+        }
+        for (int bit = 9; bit >= 0; bit--)
+            for (int k = 0; k < 3; k++)
+                code = (code << 1) | ((cell[k] >> bit) & 1);
+        codes[i] = std::make_pair(code, i);
+    }
+    std::sort(codes.begin(), codes.end());
+    const vector<int>& atomIndex = cc.getAtomIndex();
+    vector<int> deviceOf(numAtoms);
+    for (int d = 0; d < numAtoms; d++)
+        deviceOf[atomIndex[d]] = d;
+    for (int k = 0; k < numAtoms; k++)
+        sortedToDevice[k] = deviceOf[codes[k].second];
+    sortedToDeviceArray.upload(sortedToDevice);
+    uploadParticleParameters();
+    needSort = false;
+    evaluationsSinceSort = 0;
+}
+
+void CommonCalcCustomDensityForceKernel::copyParametersToContext(ContextImpl& context, const CustomDensityForce& force) {
+    ContextSelector selector(cc);
+    if (force.getNumParticles() != numAtoms)
+        throw OpenMMException("CustomDensityForce: updateParametersInContext: the number of particles has changed");
+    model->updateParticles(force);
+    uploadParticleParameters();
+    info->update(force);
+    cc.invalidateMolecules(info);
+}
+
+void CommonCalcCustomDensityForceKernel::updateGlobalParameters(ContextImpl& context) {
+    bool changed = false;
+    const vector<string>& names = model->getParameterNames();
+    for (int i = 0; i < (int) names.size(); i++) {
+        double value = context.getParameter(names[i]);
+        if (value != globalValues[i]) {
+            globalValues[i] = value;
+            changed = true;
+        }
+    }
+    if (changed) {
+        model->checkParameters(globalValues);  // a built-in kernel's h must stay positive
+        globals.upload(globalValues, true);
+    }
+}
+
+string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
+    // The model's trees are turned into device code by OpenMM's ExpressionUtilities.  Pair
+    // functions are evaluated in "real", the embedding in "mixed" (see densityEmbedding.cc).
+    // OpenMM's six tabulated-function classes are ExpressionUtilities' own; the EAM tables
+    // (PiecewiseCubicFunction) are calls of densityCubic() (densityCommon.cc), put in for
+    // their nodes in the trees.
+    int numTypes = model->getNumTypes();
+    bool useDouble = cc.getUseDoublePrecision();
+    bool useMixed = cc.getUseMixedPrecision();
+    string realType = useDouble ? "double" : "float";
+    string mixedType = (useDouble || useMixed) ? "double" : "float";
+    ExpressionUtilities& utilities = cc.getExpressionUtilities();
+
+    vector<const TabulatedFunction*> functionList;
+    vector<pair<string, string> > functionNames;
+    vector<string> cubicNames;
+    map<string, int> cubicIndex;
+    stringstream tableArgs;
+    for (int i = 0; i < model->getNumTables(); i++) {
+        string arrayName = "densityTable" + cc.intToString(i);
+        tableArgs << ", GLOBAL const " << tableArgumentTypes[i] << "* RESTRICT " << arrayName;
+        if (tableIsCubic[i]) {
+            cubicNames.push_back(model->getTableName(i));
+            cubicIndex[model->getTableName(i)] = i;
+        }
+        else {
+            functionList.push_back(&model->getTable(i));
+            functionNames.push_back(make_pair(model->getTableName(i), arrayName));
+        }
+    }
+    auto number = [&](double x) { return std::isfinite(x) ? cc.doubleToString(x) : string("1e30"); };
+    int blockCount = 0;
+    // Code for a set of expressions: the arguments of EAM-table calls first, then the rest.
+    auto emit = [&](const map<string, Lepton::ParsedExpression>& expressions, const map<string, string>& variables,
+                    const string& tempType) {
+        string prefix = "dx" + cc.intToString(blockCount++) + "_";
+        stringstream out;
+        vector<pair<Lepton::ExpressionTreeNode, string> > nodes;
+        for (auto& v : variables)
+            nodes.push_back(make_pair(Lepton::ExpressionTreeNode(new Lepton::Operation::Variable(v.first)), v.second));
+        vector<const Lepton::ExpressionTreeNode*> calls;
+        for (auto& e : expressions)
+            findTableCalls(e.second.getRootNode(), cubicNames, calls);
+        for (int k = 0; k < (int) calls.size(); k++) {
+            const Lepton::Operation::Custom& op = dynamic_cast<const Lepton::Operation::Custom&>(calls[k]->getOperation());
+            int table = cubicIndex[op.getName()];
+            if (op.getDerivOrder()[0] > 1)
+                throw OpenMMException("CustomDensityForce: the " + getPlatform().getName() + " kernel evaluates EAM table '" +
+                                      op.getName() + "' and its first derivative only");
+            string argument = prefix + "arg" + cc.intToString(k);
+            map<string, Lepton::ParsedExpression> argumentExpression;
+            argumentExpression[argument + " = "] = Lepton::ParsedExpression(calls[k]->getChildren()[0]);
+            out << tempType << " " << argument << ";\n{\n"
+                << utilities.createExpressions(argumentExpression, nodes, functionList, functionNames, prefix + "a" + cc.intToString(k) + "_", tempType)
+                << "}\n";
+            const PiecewiseCubicFunction& cubic = dynamic_cast<const PiecewiseCubicFunction&>(model->getTable(table));
+            stringstream call;
+            call << "densityCubic(densityTable" << table << ", " << cubic.getNumIntervals() << ", " << number(cubic.getOrigin()) << ", "
+                 << number(cubic.getInverseSpacing()) << ", " << number(cubic.getZeroFrom()) << ", " << number(cubic.getLinearFrom())
+                 << ", " << argument << ", " << (op.getDerivOrder()[0] == 1 ? "1" : "0") << ")";
+            nodes.push_back(make_pair(*calls[k], call.str()));
+        }
+        out << utilities.createExpressions(expressions, nodes, functionList, functionNames, prefix, tempType);
+        return out.str();
+    };
+
+    const vector<string>& parameterNames = model->getParameterNames();
+    const vector<string>& derivativeNames = model->getDerivativeNames();
+    map<string, string> pairVariables, embeddingVariables, selfVariables;
+    pairVariables["r"] = "r";
+    selfVariables["r"] = "0";
+    embeddingVariables["rho"] = "rho";
+    embeddingVariables["m"] = "m";
+    for (int i = 0; i < (int) parameterNames.size(); i++) {
+        string value = "globals[" + cc.intToString(i) + "]";
+        pairVariables[parameterNames[i]] = value;
+        embeddingVariables[parameterNames[i]] = value;
+        selfVariables[parameterNames[i]] = value;
+    }
+    const vector<string>& allDerivatives = cc.getEnergyParamDerivNames();
+    int numDerivatives = derivativeNames.size();
+    auto derivativeVariable = [&](int k) { return "energyDeriv" + cc.intToString(k); };
+
+    stringstream density, pairTerms, pairDerivatives, self, embedding, embeddingDerivatives;
+    string pairTypeLine = numTypes > 1 ? "const int pairType = typeI*" + cc.intToString(numTypes) + "+typeJ;\n" : "";
+    density << pairTypeLine;
+    pairTerms << pairTypeLine;  // COMPUTE_PAIR and the pair derivatives share a scope
+    for (int a = 0; a < numTypes; a++)
+        for (int b = 0; b < numTypes; b++) {
+            string condition = numTypes > 1 ? "if (pairType == " + cc.intToString(a * numTypes + b) + ") " : "";
+            const DensityFunction& fab = model->getDensity(a, b);
+            const DensityFunction& fba = model->getDensity(b, a);
+            const DensityFunction& phi = model->getPair(a, b);
+            map<string, Lepton::ParsedExpression> values, forces, derivs;
+            values["fij = "] = fab.value;
+            values["fji = "] = fba.value;
+            forces["dfij = "] = fab.derivative;
+            forces["dfji = "] = fba.derivative;
+            if (phi.defined) {
+                forces["phi = "] = phi.value;
+                forces["dphi = "] = phi.derivative;
+            }
+            for (int k = 0; k < numDerivatives; k++) {
+                string target = derivativeVariable(k) + " += ";
+                if (!isZero(fab.parameterDerivatives[k]))
+                    derivs[target + "dFdrhoI*weightJ*"] = fab.parameterDerivatives[k];
+                if (!isZero(fba.parameterDerivatives[k]))
+                    derivs[target + "(diagonal ? (real) 0 : dFdrhoJ*weightI)*"] = fba.parameterDerivatives[k];
+                if (phi.defined && !isZero(phi.parameterDerivatives[k]))
+                    derivs[target + "pairShare*"] = phi.parameterDerivatives[k];
+            }
+            density << condition << "{\n" << emit(values, pairVariables, realType) << "}\n";
+            pairTerms << condition << "{\n" << emit(forces, pairVariables, realType) << "}\n";
+            if (!derivs.empty())
+                pairDerivatives << condition << "{\n" << emit(derivs, pairVariables, realType) << "}\n";
+        }
+    for (int a = 0; a < numTypes; a++) {
+        string condition = numTypes > 1 ? "if (typeI == " + cc.intToString(a) + ") " : "";
+        const DensityFunction& F = model->getEmbedding(a);
+        const DensityFunction& faa = model->getDensity(a, a);
+        map<string, Lepton::ParsedExpression> values, selfValue, derivs, selfDerivs;
+        values["F = "] = F.value;
+        values["dFdrho = "] = F.derivative;
+        selfValue["selfDensity = "] = faa.value;
+        for (int k = 0; k < numDerivatives; k++) {
+            if (!isZero(F.parameterDerivatives[k]))
+                derivs[derivativeVariable(k) + " += "] = F.parameterDerivatives[k];
+            if (includeSelf && !isZero(faa.parameterDerivatives[k]))
+                selfDerivs[derivativeVariable(k) + " += dFdrho*m*"] = faa.parameterDerivatives[k];
+        }
+        self << condition << "{\n" << emit(selfValue, selfVariables, mixedType) << "}\n";
+        embedding << condition << "{\n" << emit(values, embeddingVariables, mixedType) << "}\n";
+        if (!derivs.empty())
+            embeddingDerivatives << condition << "{\n" << emit(derivs, embeddingVariables, mixedType) << "}\n";
+        if (!selfDerivs.empty())
+            embeddingDerivatives << condition << "{\n" << emit(selfDerivs, selfVariables, mixedType) << "}\n";
+    }
+
+    map<string, string> replacements;
+    replacements["COMPUTE_DENSITY"] = density.str();
+    replacements["COMPUTE_PAIR"] = pairTerms.str();
+    replacements["COMPUTE_SELF_DENSITY"] = self.str();
+    replacements["COMPUTE_EMBEDDING"] = embedding.str();
+    replacements["PARAMETER_ARGS"] = tableArgs.str();
+    bool derivatives = numDerivatives > 0 && !perParticle;
+    stringstream init, save;
+    for (int k = 0; k < numDerivatives && derivatives; k++) {
+        int index = std::find(allDerivatives.begin(), allDerivatives.end(), derivativeNames[k]) - allDerivatives.begin();
+        init << "mixed " << derivativeVariable(k) << " = 0;\n";
+        save << "energyParamDerivs[GLOBAL_ID*" << allDerivatives.size() << "+" << index << "] += " << derivativeVariable(k) << ";\n";
+    }
+    replacements["ENERGY_DERIV_ARGS"] = derivatives ? ", GLOBAL mixed* RESTRICT energyParamDerivs" : "";
+    replacements["INIT_ENERGY_DERIVS"] = init.str();
+    replacements["SAVE_ENERGY_DERIVS"] = save.str();
+    string source = CommonDensityKernelSources::densityCommon + CommonDensityKernelSources::densityBlocks +
+                    CommonDensityKernelSources::densityPass + CommonDensityKernelSources::densityEmbedding +
+                    CommonDensityKernelSources::densityForcePass + CommonDensityKernelSources::densityTilesSerial;
+    // The two ACCUMULATE placeholders differ per kernel: name them apart before replacing.
+    size_t embeddingStart = source.find("KERNEL void computeEmbedding");
+    size_t forceStart = source.find("KERNEL void computeForces");
+    string head = source.substr(0, embeddingStart);
+    string embeddingPart = source.substr(embeddingStart, forceStart - embeddingStart);
+    string forcePart = source.substr(forceStart);
+    map<string, string> embeddingReplacement, forceReplacement;
+    embeddingReplacement["ACCUMULATE_ENERGY_DERIVS"] = derivatives ? embeddingDerivatives.str() : "";
+    forceReplacement["ACCUMULATE_ENERGY_DERIVS"] = derivatives ? pairDerivatives.str() : "";
+    source = head + cc.replaceStrings(embeddingPart, embeddingReplacement) + cc.replaceStrings(forcePart, forceReplacement);
+    return cc.replaceStrings(source, replacements);
+}
+
+void CommonCalcCustomDensityForceKernel::compilePrograms() {
+    int padded = cc.getPaddedNumAtoms();
+    tableArrays.resize(model->getNumTables());  // once: kernels keep references to the arrays
+    for (int i = 0; i < model->getNumTables(); i++) {
+        const PiecewiseCubicFunction* cubic = dynamic_cast<const PiecewiseCubicFunction*>(&model->getTable(i));
+        tableIsCubic.push_back(cubic != NULL);
+        if (cubic != NULL) {
+            // EAM tables: coefficients in "mixed" (double in mixed precision: F(rho) of a metal
+            // is a large number whose differences matter).
+            tableArrays[i].initialize(cc, cubic->getCoefficients().size(), rho.getElementSize(), "densityCubicTable");
+            tableArrays[i].upload(cubic->getCoefficients(), true);
+            tableArgumentTypes.push_back("mixed");
+            continue;
+        }
+        int width;
+        vector<float> coefficients = cc.getExpressionUtilities().computeFunctionCoefficients(model->getTable(i), width);
+        tableArrays[i].initialize<float>(cc, coefficients.size(), "densityTable");
+        tableArrays[i].upload(coefficients);
+        tableArgumentTypes.push_back(width > 1 ? "float" + cc.intToString(width) : "float");
+    }
+    map<string, string> defines;
+    defines["NUM_ATOMS"] = cc.intToString(numAtoms);
+    defines["PADDED_NUM_ATOMS"] = cc.intToString(padded);
+    defines["NUM_BLOCKS"] = cc.intToString(numBlocks);
+    if (method != CustomDensityForce::NoCutoff) {
+        defines["USE_CUTOFF"] = "1";
+        defines["CUTOFF"] = cc.doubleToString(cutoff);
+        defines["CUTOFF_SQUARED"] = cc.doubleToString(cutoff * cutoff);
+    }
+    if (method == CustomDensityForce::CutoffPeriodic)
+        defines["USE_PERIODIC"] = "1";
+    if (includeSelf)
+        defines["INCLUDE_SELF"] = "1";
+    // A CPU device (PoCL) runs a work group's threads one after another: there the warp-style
+    // tile walk pays a barrier per step, and one thread per tile is faster.
+    // OPENMM_DENSITY_GPU_TILES=warp|serial overrides the choice (the tests run both on PoCL).
+    serialTiles = cc.getIsCPU();
+    const char* tiles = getenv("OPENMM_DENSITY_GPU_TILES");
+    if (tiles != NULL)
+        serialTiles = (string(tiles) == "serial");
+    string suffix = serialTiles ? "Serial" : "";
+    ComputeProgram program = cc.compileProgram(generateSource(false), defines);
+    gatherKernel = program->createKernel("gatherPositions");
+    boundsKernel = program->createKernel("findBlockBounds");
+    pairsKernel = program->createKernel("findBlockPairs");
+    densityKernel = program->createKernel("computeDensities" + suffix);
+    embeddingKernel = program->createKernel("computeEmbedding");
+    forceKernel = program->createKernel("computeForces" + suffix);
+
+    bool derivatives = !model->getDerivativeNames().empty();
+    virialFixed.initialize<long long>(cc, 6 * padded, "densityVirials");
+    pairEnergyFixed.initialize<long long>(cc, padded, "densityPairEnergies");
+    particleEnergy.initialize(cc, padded, rho.getElementSize(), "densityParticleEnergies");
+
+    // Argument lists (the device functions' order); box arguments are set per evaluation.
+    auto addBox = [&](ComputeKernel& kernel) {
+        for (int k = 0; k < 5; k++) {
+            if (cc.getUseDoublePrecision())
+                kernel->addArg(mm_double4(0, 0, 0, 0));
+            else
+                kernel->addArg(mm_float4(0, 0, 0, 0));
+        }
+    };
+    auto addTables = [&](ComputeKernel& kernel) {
+        for (ComputeArray& table : tableArrays)
+            kernel->addArg(table);
+    };
+    gatherKernel->addArg(cc.getPosq());
+    gatherKernel->addArg(sortedToDeviceArray);
+    gatherKernel->addArg(sortedPositions);
+    boundsKernel->addArg(sortedPositions);
+    boundsKernel->addArg(blockCenter);
+    boundsKernel->addArg(blockHalfWidth);
+    boundsKernel->addArg(status);
+    boxArgumentsBounds = 4;
+    addBox(boundsKernel);
+
+    pairsKernel->addArg(blockCenter);
+    pairsKernel->addArg(blockHalfWidth);
+    pairsKernel->addArg(blockPairs);
+    pairsKernel->addArg(status);
+    pairsKernel->addArg(maxBlockPairs);
+    boxArgumentsPairs = 5;
+    addBox(pairsKernel);
+
+    densityKernel->addArg(sortedPositions);
+    densityKernel->addArg(particleType);
+    densityKernel->addArg(particleWeight);
+    densityKernel->addArg(blockPairs);
+    densityKernel->addArg(status);
+    densityKernel->addArg(maxBlockPairs);
+    densityKernel->addArg(rhoFixed);
+    densityKernel->addArg(globals);
+    boxArgumentsDensity = 8;
+    addBox(densityKernel);
+    addTables(densityKernel);
+
+    auto addEmbeddingArgs = [&](ComputeKernel& kernel, ArrayInterface& energy, bool withDerivatives) {
+        kernel->addArg(particleType);
+        kernel->addArg(particleWeight);
+        kernel->addArg(rhoFixed);
+        kernel->addArg(rho);
+        kernel->addArg(dFdrho);
+        kernel->addArg(status);
+        kernel->addArg(maxBlockPairs);
+        kernel->addArg(energy);
+        kernel->addArg(particleEnergy);
+        kernel->addArg(globals);
+        if (withDerivatives)
+            kernel->addArg(cc.getEnergyParamDerivBuffer());
+        addTables(kernel);
+    };
+    addEmbeddingArgs(embeddingKernel, cc.getEnergyBuffer(), derivatives);
+
+    auto addForceArgs = [&](ComputeKernel& kernel, ArrayInterface& forces, ArrayInterface& energy, bool withDerivatives) {
+        kernel->addArg(sortedPositions);
+        kernel->addArg(particleType);
+        kernel->addArg(particleWeight);
+        kernel->addArg(blockPairs);
+        kernel->addArg(status);
+        kernel->addArg(maxBlockPairs);
+        kernel->addArg(dFdrho);
+        kernel->addArg(forces);
+        kernel->addArg(sortedToDeviceArray);
+        kernel->addArg(energy);
+        kernel->addArg(virialFixed);
+        kernel->addArg(pairEnergyFixed);
+        kernel->addArg(globals);
+        addBox(kernel);
+        if (withDerivatives)
+            kernel->addArg(cc.getEnergyParamDerivBuffer());
+        addTables(kernel);
+    };
+    boxArgumentsForce = 13;
+    addForceArgs(forceKernel, cc.getLongForceBuffer(), cc.getEnergyBuffer(), derivatives);
+    if (!globalValues.empty())
+        globals.upload(globalValues, true);  // the defaults; runPasses sends changes
+    compiled = true;
+}
+
+void CommonCalcCustomDensityForceKernel::setBoxArguments(ComputeKernel& kernel, int firstIndex) {
+    Vec3 a, b, c;
+    cc.getPeriodicBoxVectors(a, b, c);
+    double size[3] = {a[0], b[1], c[2]};
+    if (cc.getUseDoublePrecision()) {
+        kernel->setArg(firstIndex, mm_double4(size[0], size[1], size[2], 0));
+        kernel->setArg(firstIndex + 1, mm_double4(1 / size[0], 1 / size[1], 1 / size[2], 0));
+        kernel->setArg(firstIndex + 2, mm_double4(a[0], a[1], a[2], 0));
+        kernel->setArg(firstIndex + 3, mm_double4(b[0], b[1], b[2], 0));
+        kernel->setArg(firstIndex + 4, mm_double4(c[0], c[1], c[2], 0));
+    }
+    else {
+        kernel->setArg(firstIndex, mm_float4(size[0], size[1], size[2], 0));
+        kernel->setArg(firstIndex + 1, mm_float4(1 / size[0], 1 / size[1], 1 / size[2], 0));
+        kernel->setArg(firstIndex + 2, mm_float4(a[0], a[1], a[2], 0));
+        kernel->setArg(firstIndex + 3, mm_float4(b[0], b[1], b[2], 0));
+        kernel->setArg(firstIndex + 4, mm_float4(c[0], c[1], c[2], 0));
+    }
+}
+
+void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes passes) {
+    if (!compiled)
+        compilePrograms();
+    updateGlobalParameters(context);
+    if (passes != ForcesAndEnergy && !hasAnalysisProgram) {
+        // Densities, per-particle virials and energies: a second build of the program that
+        // also writes per-particle values, run on scratch force and energy buffers so that
+        // the context's are untouched (an integrator may reuse the forces of its last step).
+        map<string, string> defines;
+        defines["NUM_ATOMS"] = cc.intToString(numAtoms);
+        defines["PADDED_NUM_ATOMS"] = cc.intToString(cc.getPaddedNumAtoms());
+        defines["NUM_BLOCKS"] = cc.intToString(numBlocks);
+        if (method != CustomDensityForce::NoCutoff) {
+            defines["USE_CUTOFF"] = "1";
+            defines["CUTOFF"] = cc.doubleToString(cutoff);
+            defines["CUTOFF_SQUARED"] = cc.doubleToString(cutoff * cutoff);
+        }
+        if (method == CustomDensityForce::CutoffPeriodic)
+            defines["USE_PERIODIC"] = "1";
+        if (includeSelf)
+            defines["INCLUDE_SELF"] = "1";
+        defines["PER_PARTICLE_OUTPUT"] = "1";
+        defines["PER_PARTICLE_ENERGY"] = "1";
+        ComputeProgram program = cc.compileProgram(generateSource(true), defines);
+        analysisEmbeddingKernel = program->createKernel("computeEmbedding");
+        analysisForceKernel = program->createKernel(serialTiles ? "computeForcesSerial" : "computeForces");
+        scratchForces.initialize<long long>(cc, 3 * cc.getPaddedNumAtoms(), "densityScratchForces");
+        scratchEnergy.initialize(cc, cc.getEnergyBuffer().getSize(), cc.getEnergyBuffer().getElementSize(), "densityScratchEnergy");
+        // The same argument lists as the main kernels, without energy derivatives.
+        ComputeKernel kernels[2] = {analysisEmbeddingKernel, analysisForceKernel};
+        for (int which = 0; which < 2; which++) {
+            ComputeKernel& kernel = kernels[which];
+            if (which == 0) {
+                kernel->addArg(particleType);
+                kernel->addArg(particleWeight);
+                kernel->addArg(rhoFixed);
+                kernel->addArg(rho);
+                kernel->addArg(dFdrho);
+                kernel->addArg(status);
+                kernel->addArg(maxBlockPairs);
+                kernel->addArg(scratchEnergy);
+                kernel->addArg(particleEnergy);
+                kernel->addArg(globals);
+            }
+            else {
+                kernel->addArg(sortedPositions);
+                kernel->addArg(particleType);
+                kernel->addArg(particleWeight);
+                kernel->addArg(blockPairs);
+                kernel->addArg(status);
+                kernel->addArg(maxBlockPairs);
+                kernel->addArg(dFdrho);
+                kernel->addArg(scratchForces);
+                kernel->addArg(sortedToDeviceArray);
+                kernel->addArg(scratchEnergy);
+                kernel->addArg(virialFixed);
+                kernel->addArg(pairEnergyFixed);
+                kernel->addArg(globals);
+                for (int k = 0; k < 5; k++) {
+                    if (cc.getUseDoublePrecision())
+                        kernel->addArg(mm_double4(0, 0, 0, 0));
+                    else
+                        kernel->addArg(mm_float4(0, 0, 0, 0));
+                }
+            }
+            for (ComputeArray& table : tableArrays)
+                kernel->addArg(table);
+        }
+        hasAnalysisProgram = true;
+    }
+    if (method == CustomDensityForce::CutoffPeriodic) {
+        Vec3 box[3];
+        cc.getPeriodicBoxVectors(box[0], box[1], box[2]);
+        checkCutoffAgainstBox(cutoff, box);
+    }
+    // Atoms drift from their sorted neighbours slowly: a new order every 100 evaluations
+    // (a download of the positions) keeps the blocks compact.
+    if (needSort || ++evaluationsSinceSort >= 100)
+        sortAtoms(context);
+    setBoxArguments(boundsKernel, boxArgumentsBounds);
+    setBoxArguments(pairsKernel, boxArgumentsPairs);
+    setBoxArguments(densityKernel, boxArgumentsDensity);
+    ComputeKernel& embedding = (passes == ForcesAndEnergy ? embeddingKernel : analysisEmbeddingKernel);
+    ComputeKernel& forces = (passes == ForcesAndEnergy ? forceKernel : analysisForceKernel);
+    if (passes != DensitiesOnly)
+        setBoxArguments(forces, boxArgumentsForce);
+    // As many threads as the context's energy buffer has slots (each thread adds to its own).
+    int numThreads = std::max<int>(TileSize, (int) (cc.getEnergyBuffer().getSize() / TileSize * TileSize));
+    long long allBlockPairs = (long long) numBlocks * (numBlocks + 1) / 2;
+    while (true) {
+        pairsKernel->setArg(4, maxBlockPairs);
+        densityKernel->setArg(5, maxBlockPairs);
+        embedding->setArg(6, maxBlockPairs);
+        forces->setArg(5, maxBlockPairs);
+        cc.clearBuffer(rhoFixed);
+        if (passes == PerParticle) {
+            cc.clearBuffer(virialFixed);
+            cc.clearBuffer(pairEnergyFixed);
+        }
+        gatherKernel->execute(cc.getPaddedNumAtoms());
+        boundsKernel->execute(numBlocks);
+        pairsKernel->execute(numThreads, TileSize);
+        int tileGroup = serialTiles ? 1 : TileSize;
+        densityKernel->execute(numThreads, tileGroup);
+        embedding->execute(numThreads);
+        if (passes != DensitiesOnly)
+            forces->execute(numThreads, tileGroup);
+        vector<int> result;
+        status.download(result);
+        if (result[0] <= maxBlockPairs) {
+            stringstream text;
+            long long bytes = 0;
+            for (ComputeArray* array : {&particleType, &particleWeight, &rhoFixed, &rho, &dFdrho, &blockCenter, &blockHalfWidth,
+                                        &blockPairs, &status, &globals, &virialFixed, &pairEnergyFixed, &particleEnergy,
+                                        &scratchForces, &scratchEnergy, &sortedPositions, &sortedToDeviceArray})
+                if (array->isInitialized())
+                    bytes += (long long) array->getSize() * array->getElementSize();
+            text << "tiles=" << (serialTiles ? "serial" : "warp") << "\nprecision=" << (cc.getUseDoublePrecision() ? "double" : cc.getUseMixedPrecision() ? "mixed" : "single")
+                 << "\natoms=" << numAtoms << "\nblocks=" << numBlocks << "\nblockPairs=" << result[0]
+                 << "\nmaxBlockPairs=" << maxBlockPairs << "\ndeviceBytes=" << bytes << "\n";
+            {
+                std::lock_guard<std::mutex> lock(lastKernelMutex);
+                lastKernelInfo = text.str();
+            }
+            throwNonFinite(result);
+            return;
+        }
+        // The list was too short: nothing was added anywhere (the passes check first).
+        maxBlockPairs = (int) std::min<long long>(allBlockPairs, (long long) (1.25 * result[0]) + TileSize);
+        blockPairs.resize(maxBlockPairs);
+    }
+}
+
+void CommonCalcCustomDensityForceKernel::throwNonFinite(const vector<int>& result) {
+    const int none = std::numeric_limits<int>::max();
+    if (result[4] != none)
+        throw OpenMMException("CustomDensityForce: particle " + cc.intToString(userIndex(result[4])) +
+                              " has a coordinate that is not finite (NaN or infinite); the simulation has probably blown up");
+    const char* what = NULL;
+    int slot = 0;
+    if (result[1] != none) {
+        what = "density";
+        slot = 1;
+    }
+    else if (result[2] != none) {
+        what = "embedding energy (or its derivative)";
+        slot = 2;
+    }
+    else if (result[3] != none) {
+        what = "pair energy (or the force)";
+        slot = 3;
+    }
+    if (what == NULL)
+        return;
+    vector<double> values;
+    downloadAsDouble(rho, values);
+    stringstream message;
+    message << "CustomDensityForce: the " << what << " of particle " << userIndex(result[slot]) << " is not finite (rho = "
+            << values[result[slot]] << "); check the embedding and density functions for this density";
+    if (slot == 3)
+        message.str("CustomDensityForce: a pair term of particle " + cc.intToString(userIndex(result[slot])) +
+                    " is not finite; check the pair and density functions at its neighbour distances");
+    throw OpenMMException(message.str());
+}
+
+double CommonCalcCustomDensityForceKernel::execute(ContextImpl& context, bool includeForces, bool includeEnergy) {
+    ContextSelector selector(cc);
+    runPasses(context, ForcesAndEnergy);
+    return 0.0;  // the energy is in the context's energy buffer
+}
+
+void CommonCalcCustomDensityForceKernel::getDensities(ContextImpl& context, vector<double>& densities) {
+    ContextSelector selector(cc);
+    runPasses(context, DensitiesOnly);
+    vector<double> values;
+    downloadAsDouble(rho, values);
+    densities.resize(numAtoms);
+    for (int k = 0; k < numAtoms; k++)
+        densities[userIndex(k)] = values[k];
+}
+
+void CommonCalcCustomDensityForceKernel::getParticleVirials(ContextImpl& context, vector<vector<double> >& virials) {
+    ContextSelector selector(cc);
+    runPasses(context, PerParticle);
+    vector<long long> values;
+    virialFixed.download(values);
+    virials.assign(numAtoms, vector<double>(6, 0.0));
+    for (int k = 0; k < numAtoms; k++)
+        for (int c = 0; c < 6; c++)
+            virials[userIndex(k)][c] = values[6 * k + c] / (double) 0x100000000LL;
+}
+
+void CommonCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& context, vector<double>& energies) {
+    ContextSelector selector(cc);
+    runPasses(context, PerParticle);
+    vector<double> embedding;
+    downloadAsDouble(particleEnergy, embedding);
+    vector<long long> pairs;
+    pairEnergyFixed.download(pairs);
+    energies.resize(numAtoms);
+    for (int k = 0; k < numAtoms; k++)
+        energies[userIndex(k)] = embedding[k] + pairs[k] / (double) 0x100000000LL;
+}
+
+string CommonCalcCustomDensityForceKernel::describeLastKernel() {
+    std::lock_guard<std::mutex> lock(lastKernelMutex);
+    return lastKernelInfo;
+}
