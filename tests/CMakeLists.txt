@@ -43,7 +43,8 @@ set(DENSITY_SLOW_TESTS
     TestCpuInvariances
     TestReferencePeriodic TestCpuPeriodic
     TestCpuLargeSystem TestCpuNeighborList TestCpuTables TestCpuThreads
-    TestOpenCLDensity)
+    TestOpenCLDensity
+    TestContinuity TestSoak)
 
 function(density_test_executable name source)
     add_executable(${name} ${source})
@@ -146,4 +147,9 @@ if(TARGET _openmmdensity)
             ENVIRONMENT "PYTHONPATH=${PYTHON_PACKAGE_BUILD_DIR};OPENMMDENSITY_EXPECTED_PACKAGE=${PYTHON_PACKAGE_BUILD_DIR}/openmmdensity;PYTHONDONTWRITEBYTECODE=1"
             TIMEOUT 900)
     endforeach()
+endif()
+
+# The NVE soaks (issue 12) run for many minutes.
+if(TEST TestSoak)
+    set_tests_properties(TestSoak PROPERTIES TIMEOUT 3600)
 endif()

@@ -2,6 +2,7 @@
  * expressions once, for every platform. */
 
 #include "internal/DensityModel.h"
+#include "internal/GuardedTableFunction.h"
 #include "internal/PiecewiseCubicFunction.h"
 #include "internal/SmoothingKernel.h"
 #include "LammpsSplineFunction.h"
@@ -356,10 +357,11 @@ map<string, Lepton::CustomFunction*> DensityModel::createTableFunctions() const 
     map<string, Lepton::CustomFunction*> functions;
     for (int i = 0; i < (int) tables.size(); i++) {
         const PiecewiseCubicFunction* cubic = dynamic_cast<const PiecewiseCubicFunction*>(tables[i].get());
-        if (cubic != NULL)
-            functions[tableNames[i]] = new PiecewiseCubicLeptonFunction(*cubic);
-        else
-            functions[tableNames[i]] = createReferenceTabulatedFunction(*tables[i]);
+        // Guarded: an exception (a Discrete1DFunction indexed past its end) must not leave
+        // Lepton's code or a worker thread; it is recorded, naming the table.
+        Lepton::CustomFunction* function = (cubic != NULL ? new PiecewiseCubicLeptonFunction(*cubic)
+                                                          : createReferenceTabulatedFunction(*tables[i]));
+        functions[tableNames[i]] = new GuardedTableFunction(tableNames[i], function);
     }
     return functions;
 }

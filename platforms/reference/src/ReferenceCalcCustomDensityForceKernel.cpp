@@ -29,6 +29,15 @@ struct ListedPairs {
     }
 };
 
+// A pair force that is not finite (a derivative NaN or infinite where the value is finite,
+// e.g. sqrt(max(0, 0.5-r)) past r = 0.5) must stop the run, not fill the positions with NaN.
+void throwForceNotFinite(int i, int j, double r, double dEdr) {
+    std::stringstream message;
+    message << "CustomDensityForce: the force between particles " << i << " and " << j << " (r = " << r
+            << ") is not finite (dE/dr = " << dEdr << "); check the derivatives of the density and pair functions at this distance";
+    throw OpenMMException(message.str());
+}
+
 } // namespace
 
 void ReferenceCalcCustomDensityForceKernel::initialize(const System& system, const CustomDensityForce& force) {
@@ -91,6 +100,8 @@ double ReferenceCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* for
         pairEnergy += term.phi;
         if (pair.r == 0.0)
             continue;  // coincident particles: no direction, no force
+        if (!std::isfinite(term.scale))
+            throwForceNotFinite(i, j, pair.r, -term.scale * pair.r);
         if (forces != NULL) {
             Vec3 f = pair.d * term.scale;
             (*forces)[i] += f;
