@@ -44,7 +44,7 @@ set(DENSITY_SLOW_TESTS
     TestReferencePeriodic TestCpuPeriodic
     TestCpuLargeSystem TestCpuNeighborList TestCpuTables TestCpuThreads
     TestOpenCLDensity
-    TestContinuity TestSoak)
+    TestContinuity TestCpuSoak)
 
 function(density_test_executable name source)
     add_executable(${name} ${source})
@@ -150,6 +150,6 @@ if(TARGET _openmmdensity)
 endif()
 
 # The NVE soaks (issue 12) run for many minutes.
-if(TEST TestSoak)
-    set_tests_properties(TestSoak PROPERTIES TIMEOUT 3600)
+if(TEST TestCpuSoak)
+    set_tests_properties(TestCpuSoak PROPERTIES TIMEOUT 3600)
 endif()

@@ -3,8 +3,7 @@
  *  - a 2D Lucy drop (SPH, 817 particles), 20000 steps, CPU;
  * the drift is the slope of a least-squares line through the total energy sampled every 100
  * steps; the bound is stated in each check (a few times what was measured when the test was
- * written, far below what a force inconsistent with the energy or a table error gives).
- * OPENMM_DENSITY_TEST_PLATFORM=Reference runs them on the Reference kernel (much slower). */
+ * written, far below what a force inconsistent with the energy or a table error gives). */
 
 #include "TestCpuUtilities.h"
 #include "EAMPotential.h"
@@ -22,9 +21,9 @@ namespace {
 
 const char* CU_POTENTIAL = "/usr/share/lammps/potentials/Cu_u3.eam";
 
+// The CPU kernel is the one long runs use (the Reference kernel would take hours here).
 string platformName() {
-    const char* name = getenv("OPENMM_DENSITY_TEST_PLATFORM");
-    return name != NULL ? name : "CPU";
+    return "CPU";
 }
 
 // Slope (energy per ps) of the least-squares line through (t, e), and the largest deviation.

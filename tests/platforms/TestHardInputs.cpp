@@ -25,9 +25,14 @@ namespace {
 
 const double NaN = numeric_limits<double>::quiet_NaN();
 
-// Reference, then CPU with each instruction set (and tables off, once).
+// The platform this run tests (ctest runs the body once per platform).
+string testedPlatform;
+
+// The tested platform; on CPU, once per instruction set and once with the tables off.
 vector<pair<string, vector<pair<string, string> > > > platformVariants() {
-    vector<pair<string, vector<pair<string, string> > > > variants = {{"Reference", {}}};
+    vector<pair<string, vector<pair<string, string> > > > variants;
+    if (testedPlatform != "CPU")
+        return {{testedPlatform, {}}};
     for (const string& isa : supportedInstructionSets())
         variants.push_back({"CPU", {{"OPENMM_DENSITY_CPU_ISA", isa}}});
     variants.push_back({"CPU", {{"OPENMM_DENSITY_CPU_TABLES", "0"}}});
@@ -333,7 +338,8 @@ void testPeriodicExtremes() {
 
 } // namespace
 
-void runTests() {
+void runTests(const string& platformName) {
+    testedPlatform = platformName;
     unsetenv("OPENMM_DENSITY_CPU_TABLES");
     unsetenv("OPENMM_DENSITY_CPU_ISA");
     testDiscretePastEnd();
@@ -347,4 +353,4 @@ void runTests() {
     testPeriodicExtremes();
 }
 
-DENSITY_TEST_MAIN(runTests)
+DENSITY_PLATFORM_TEST_MAIN(runTests)
