@@ -1,5 +1,12 @@
 # openmm-density: one build for the API, serialization, platform kernels, Python and tests.
+#
+# Builds against Debian's OpenMM 7.7 (the default), PyPI's OpenMM 8 (-DPython3_EXECUTABLE=<a python
+# with `pip install openmm`>: found from that package) or another install (-DOPENMM_DIR=<prefix>,
+# e.g. conda's $CONDA_PREFIX): see cmake/FindOpenMMInstall.cmake.  `pip install .` drives this same
+# build through scikit-build-core (pyproject.toml), which sets SKBUILD: then everything installs
+# inside the Python package (the wheel layout below).
 cmake_minimum_required(VERSION 3.16)
+# The package's version: this is the one place it is set (pyproject.toml and _version.py read it).
 project(OpenMMDensity VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 11)
@@ -17,12 +24,28 @@ option(OPENMM_DENSITY_BUILD_OPENCL "Build the OpenCL platform kernel" OFF)
 set(OPENMM_DIR "" CACHE PATH "An OpenMM install (e.g. conda's OpenMM 8); default: the system's")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
-include(FindOpenMMInstall)     # -> target OpenMM::OpenMM (with Lepton headers)
+include(FindOpenMMInstall)     # -> target OpenMM::OpenMM (with Lepton headers), OPENMM_VERSION
+
+# The wheel layout (pip install . / pip wheel .): libraries, plugins and headers inside the
+# package folder openmmdensity/, found through RPATHs relative to it.
+if(SKBUILD)
+    set(OPENMM_DENSITY_WHEEL ON)
+else()
+    set(OPENMM_DENSITY_WHEEL OFF)
+endif()
 
 # Where built plugins go, in the build tree: tests load them from here.
 set(OPENMM_DENSITY_PLUGIN_BUILD_DIR "${CMAKE_BINARY_DIR}/plugins")
 # Where they are installed (C++ users: Platform::loadPluginsFromDirectory on it).
-set(OPENMM_DENSITY_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/openmmdensity/plugins")
+if(OPENMM_DENSITY_WHEEL)
+    set(OPENMM_DENSITY_LIBRARY_INSTALL_DIR openmmdensity)
+    set(OPENMM_DENSITY_PLUGIN_INSTALL_DIR openmmdensity/plugins)
+    set(OPENMM_DENSITY_HEADER_INSTALL_DIR openmmdensity/include)
+else()
+    set(OPENMM_DENSITY_LIBRARY_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR})
+    set(OPENMM_DENSITY_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/openmmdensity/plugins")
+    set(OPENMM_DENSITY_HEADER_INSTALL_DIR ${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity)
+endif()
 
 # ---- libOpenMMDensity: public API, shared maths, serialization proxy ----
 file(GLOB API_SOURCES openmmapi/src/*.cpp serialization/src/*.cpp)
@@ -30,7 +53,7 @@ add_library(OpenMMDensity SHARED ${API_SOURCES})
 target_include_directories(OpenMMDensity PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/openmmapi/include>
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/serialization/include>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity>)
+    $<INSTALL_INTERFACE:${OPENMM_DENSITY_HEADER_INSTALL_DIR}>)
 target_link_libraries(OpenMMDensity PUBLIC OpenMM::OpenMM)
 target_compile_definitions(OpenMMDensity PRIVATE OPENMM_DENSITY_BUILDING_SHARED_LIBRARY)
 set_target_properties(OpenMMDensity PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
@@ -48,7 +71,7 @@ endif()
 if(OPENMM_DENSITY_BUILD_TESTS)
     enable_testing()
 endif()
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt")
+if(NOT OPENMM_DENSITY_WHEEL AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt")
     add_subdirectory(examples)
 endif()
 if(OPENMM_DENSITY_BUILD_PYTHON AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/python/CMakeLists.txt")
@@ -56,13 +79,52 @@ if(OPENMM_DENSITY_BUILD_PYTHON AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/python/CM
 endif()
 if(OPENMM_DENSITY_BUILD_TESTS)
     add_subdirectory(tests)
+    # Every test of this tree runs against the OpenMM found above (its plugin folder, its version).
+    configure_file(cmake/TestEnvironment.cmake.in "${CMAKE_BINARY_DIR}/TestEnvironment.cmake" @ONLY)
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${CMAKE_BINARY_DIR}/TestEnvironment.cmake")
 endif()
 
 # ---- install ----
-install(TARGETS OpenMMDensity LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS OpenMMDensity LIBRARY DESTINATION ${OPENMM_DENSITY_LIBRARY_INSTALL_DIR})
 install(FILES openmmapi/include/CustomDensityForce.h openmmapi/include/CustomDensityKernels.h
               openmmapi/include/EAMPotential.h openmmapi/include/LammpsSplineFunction.h
               serialization/include/CustomDensityForceProxy.h
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity)
+        DESTINATION ${OPENMM_DENSITY_HEADER_INSTALL_DIR})
 install(FILES openmmapi/include/internal/windowsExportDensity.h openmmapi/include/internal/CustomDensityForceImpl.h
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity/internal)
+        DESTINATION ${OPENMM_DENSITY_HEADER_INSTALL_DIR}/internal)
+
+# In the wheel layout every library finds the others relative to itself: libOpenMMDensity and
+# the SWIG extension in openmmdensity/, the kernel plugins in openmmdensity/plugins/, and OpenMM's
+# libraries where the openmm package keeps them in the same site-packages (a PyPI wheel:
+# OpenMM.libs/lib; conda: ../..).  (`import openmm`, which openmmdensity does first, has loaded
+# libOpenMM already; the loader reuses it by its soname.  The RPATHs cover programs that do not.)
+if(OPENMM_DENSITY_WHEEL)
+    execute_process(COMMAND "${Python3_EXECUTABLE}" -c
+                    "import os, openmm; print(os.path.dirname(os.path.dirname(os.path.realpath(openmm.__file__))))"
+                    OUTPUT_VARIABLE _openmm_site OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _site_result)
+    if(NOT _site_result EQUAL 0)
+        message(FATAL_ERROR "${Python3_EXECUTABLE} cannot import openmm: the wheel is built against its OpenMM")
+    endif()
+    get_filename_component(_openmm_lib_real "${OPENMM_LIBRARY_DIR}" REALPATH)
+    file(RELATIVE_PATH _openmm_lib_from_site "${_openmm_site}" "${_openmm_lib_real}")
+    set(_package_rpath "$ORIGIN/../${_openmm_lib_from_site}")
+    set(_plugin_rpath "$ORIGIN/..;$ORIGIN/../../${_openmm_lib_from_site}")
+    if(OPENMM_PLUGIN_DIR)
+        get_filename_component(_openmm_plugins_real "${OPENMM_PLUGIN_DIR}" REALPATH)
+        file(RELATIVE_PATH _openmm_plugins_from_site "${_openmm_site}" "${_openmm_plugins_real}")
+        list(APPEND _plugin_rpath "$ORIGIN/../../${_openmm_plugins_from_site}")
+    endif()
+    message(STATUS "Wheel layout: OpenMM's libraries at <site-packages>/${_openmm_lib_from_site}")
+    set_target_properties(OpenMMDensity PROPERTIES INSTALL_RPATH "${_package_rpath}")
+    # A wheel (a zip) holds no symbolic links: one libOpenMMDensity.so, not three copies.
+    set_property(TARGET OpenMMDensity PROPERTY VERSION)
+    set_property(TARGET OpenMMDensity PROPERTY SOVERSION)
+    if(TARGET _openmmdensity)
+        set_target_properties(_openmmdensity PROPERTIES INSTALL_RPATH "$ORIGIN;${_package_rpath}")
+    endif()
+    foreach(plugin OpenMMDensityReference OpenMMDensityCPU OpenMMDensityOpenCL OpenMMDensityCUDA)
+        if(TARGET ${plugin})
+            set_target_properties(${plugin} PROPERTIES INSTALL_RPATH "${_plugin_rpath}")
+        endif()
+    endforeach()
+endif()

@@ -14,16 +14,55 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
     set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter (one with openmm)")
 endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
-find_package(SWIG 4 REQUIRED)
 
-execute_process(COMMAND "${Python3_EXECUTABLE}" -c "import openmm; print(openmm.__file__)"
-                RESULT_VARIABLE _openmm_import OUTPUT_VARIABLE _openmm_file
+execute_process(COMMAND "${Python3_EXECUTABLE}" -c
+"import glob, os, openmm
+print(openmm.__file__)
+print(openmm.__version__)
+print(';'.join(glob.glob(os.path.join(os.path.dirname(openmm.__file__), '_openmm*'))))"
+                RESULT_VARIABLE _openmm_import OUTPUT_VARIABLE _openmm_output
                 ERROR_VARIABLE _openmm_error OUTPUT_STRIP_TRAILING_WHITESPACE)
 if(NOT _openmm_import EQUAL 0)
     message(FATAL_ERROR "${Python3_EXECUTABLE} cannot import openmm (${_openmm_error}). On Debian: "
-                        "apt-get install python3-openmm, and use -DPython3_EXECUTABLE=/usr/bin/python3.")
+                        "apt-get install python3-openmm, and use -DPython3_EXECUTABLE=/usr/bin/python3; "
+                        "with pip: pip install openmm in that interpreter's environment.")
 endif()
-message(STATUS "Python: ${Python3_EXECUTABLE} (openmm: ${_openmm_file}), SWIG ${SWIG_VERSION}")
+string(REPLACE "\n" ";" _openmm_output "${_openmm_output}")
+list(GET _openmm_output 0 _openmm_file)
+list(GET _openmm_output 1 PYTHON_OPENMM_VERSION)
+list(SUBLIST _openmm_output 2 -1 _openmm_extension)
+# The Python module must wrap the very OpenMM we compile against.
+if(NOT PYTHON_OPENMM_VERSION STREQUAL OPENMM_VERSION)
+    message(FATAL_ERROR "${Python3_EXECUTABLE}'s openmm is ${PYTHON_OPENMM_VERSION} (${_openmm_file}), but "
+                        "the C++ library found is OpenMM ${OPENMM_VERSION} (${OPENMM_LIBRARY}): pick one "
+                        "OpenMM for both (-DPython3_EXECUTABLE, -DOPENMM_DIR).")
+endif()
+
+# SWIG: our wrapper shares types with openmm's own module only if both use the same SWIG runtime
+# version (swig_runtime_dataN): Debian's openmm 7.7 was made with SWIG 4.1 (runtime 4), PyPI's
+# openmm 8.6 with SWIG 4.5 (runtime 5; `pip install swig` gives it).  Prefer a swig installed
+# beside the interpreter (a venv's pip-installed swig), then the system's.
+if(NOT SWIG_EXECUTABLE)
+    get_filename_component(_python_bin "${Python3_EXECUTABLE}" DIRECTORY)
+    find_program(SWIG_EXECUTABLE NAMES swig swig4.0 HINTS "${_python_bin}" NO_DEFAULT_PATH)
+endif()
+find_package(SWIG 4 REQUIRED)
+execute_process(COMMAND "${SWIG_EXECUTABLE}" -swiglib OUTPUT_VARIABLE _swig_lib OUTPUT_STRIP_TRAILING_WHITESPACE)
+file(STRINGS "${_swig_lib}/swigrun.swg" _swig_runtime REGEX "define SWIG_RUNTIME_VERSION")
+string(REGEX MATCH "\"([0-9]+)\"" _ "${_swig_runtime}")
+set(SWIG_RUNTIME_VERSION "${CMAKE_MATCH_1}")
+file(STRINGS "${_openmm_extension}" _openmm_runtime REGEX "swig_runtime_data[0-9]+" LIMIT_COUNT 1)
+string(REGEX MATCH "swig_runtime_data([0-9]+)" _ "${_openmm_runtime}")
+set(OPENMM_SWIG_RUNTIME_VERSION "${CMAKE_MATCH_1}")
+if(NOT SWIG_RUNTIME_VERSION STREQUAL OPENMM_SWIG_RUNTIME_VERSION)
+    message(FATAL_ERROR "SWIG ${SWIG_VERSION} (${SWIG_EXECUTABLE}) writes SWIG runtime ${SWIG_RUNTIME_VERSION}, but "
+                        "openmm's module (${_openmm_extension}) uses runtime ${OPENMM_SWIG_RUNTIME_VERSION}: "
+                        "CustomDensityForce would not be an openmm.Force.  Use a matching SWIG "
+                        "(PyPI's openmm 8: pip install swig in that environment; Debian's: apt-get install swig), "
+                        "or pass -DSWIG_EXECUTABLE.")
+endif()
+message(STATUS "Python: ${Python3_EXECUTABLE} (openmm ${PYTHON_OPENMM_VERSION}: ${_openmm_file}), "
+               "SWIG ${SWIG_VERSION} (runtime ${SWIG_RUNTIME_VERSION}, as openmm's)")
 
 set(PACKAGE_DIR "${CMAKE_CURRENT_BINARY_DIR}/openmmdensity")
 set(PACKAGE_PLUGIN_DIR "${PACKAGE_DIR}/plugins")
@@ -71,7 +110,7 @@ configure_file(openmmdensity/_version.py.in "${PACKAGE_DIR}/_version.py" @ONLY)
 
 # ---- the kernel plugins, copied into the package's plugins/ folder ----
 set(PACKAGE_PLUGIN_TARGETS)
-foreach(plugin OpenMMDensityReference OpenMMDensityCPU OpenMMDensityOpenCL)
+foreach(plugin OpenMMDensityReference OpenMMDensityCPU OpenMMDensityOpenCL OpenMMDensityCUDA)
     if(TARGET ${plugin})
         list(APPEND PACKAGE_PLUGIN_TARGETS ${plugin})
     endif()
@@ -90,7 +129,10 @@ add_custom_target(openmmdensity_python ALL
 # ---- install ----
 set(OPENMM_DENSITY_PYTHON_INSTALL_DIR "" CACHE PATH
     "Where to install the openmmdensity package (empty: the interpreter's site folder for CMAKE_INSTALL_PREFIX)")
-if(OPENMM_DENSITY_PYTHON_INSTALL_DIR)
+if(OPENMM_DENSITY_WHEEL)
+    # pip install . / pip wheel .: scikit-build-core's install prefix is the wheel's site-packages.
+    set(PYTHON_SITE_DIR ".")
+elseif(OPENMM_DENSITY_PYTHON_INSTALL_DIR)
     set(PYTHON_SITE_DIR "${OPENMM_DENSITY_PYTHON_INSTALL_DIR}")
 else()
     # Debian's python3 searches /usr/local/lib/python3.X/dist-packages (scheme posix_local)
@@ -111,13 +153,19 @@ else:
 endif()
 execute_process(COMMAND "${Python3_EXECUTABLE}" -c "import sys; print(sys.argv[1] in sys.path)" "${PYTHON_SITE_DIR}"
                 OUTPUT_VARIABLE _site_on_path OUTPUT_STRIP_TRAILING_WHITESPACE)
-if(_site_on_path STREQUAL "True")
+if(OPENMM_DENSITY_WHEEL)
+    message(STATUS "openmmdensity will be installed into the wheel")
+elseif(_site_on_path STREQUAL "True")
     message(STATUS "openmmdensity will be installed into ${PYTHON_SITE_DIR}")
 else()
     message(STATUS "openmmdensity will be installed into ${PYTHON_SITE_DIR} "
                    "(not on ${Python3_EXECUTABLE}'s sys.path: set PYTHONPATH to use it)")
 endif()
-set(PYTHON_PACKAGE_INSTALL_DIR "${PYTHON_SITE_DIR}/openmmdensity")
+if(OPENMM_DENSITY_WHEEL)
+    set(PYTHON_PACKAGE_INSTALL_DIR openmmdensity)
+else()
+    set(PYTHON_PACKAGE_INSTALL_DIR "${PYTHON_SITE_DIR}/openmmdensity")
+endif()
 
 install(FILES ${PACKAGE_PYTHON_SOURCES} "${PACKAGE_DIR}/_version.py" "${SWIG_PROXY}"
         DESTINATION "${PYTHON_PACKAGE_INSTALL_DIR}")
@@ -132,7 +180,7 @@ foreach(plugin ${PACKAGE_PLUGIN_TARGETS})
         set_property(TARGET ${plugin} APPEND PROPERTY INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
     endif()
 endforeach()
-if(PACKAGE_PLUGIN_TARGETS)
+if(PACKAGE_PLUGIN_TARGETS AND NOT OPENMM_DENSITY_WHEEL)   # (the wheel's plugin folder is this one already)
     install(TARGETS ${PACKAGE_PLUGIN_TARGETS} LIBRARY DESTINATION "${PYTHON_PACKAGE_INSTALL_DIR}/plugins")
 endif()
 # ---- tests: the pytest suite in tests/python, run by ctest against the build tree ----

@@ -228,6 +228,19 @@ void testRegistration() {
     ASSERT(dynamic_cast<const CustomDensityForceProxy*>(&byName) != NULL);
 }
 
+/** A copy of node with its "version" property replaced.  Built anew: setting a property that
+ * a node already has replaces it in OpenMM 7.7 but is ignored in 8.x (the first value stays). */
+SerializationNode withVersion(const SerializationNode& node, int version) {
+    SerializationNode copy;
+    copy.setName(node.getName());
+    for (const pair<const string, string>& property : node.getProperties())
+        if (property.first != "version")
+            copy.setStringProperty(property.first, property.second);
+    copy.setIntProperty("version", version);
+    copy.getChildren() = node.getChildren();
+    return copy;
+}
+
 /** A node of another format version, or without one, is refused with a clear message. */
 void testVersionCheck() {
     unique_ptr<CustomDensityForce> force(createForce());
@@ -236,12 +249,16 @@ void testVersionCheck() {
     node.setName("Force");
     proxy.serialize(force.get(), node);
     ASSERT_EQUAL(1, node.getIntProperty("version"));
-    node.setIntProperty("version", 2);
-    DensityTest::assertThrowsWith([&]() { delete reinterpret_cast<CustomDensityForce*>(proxy.deserialize(node)); },
+    SerializationNode version2 = withVersion(node, 2);
+    ASSERT_EQUAL(2, version2.getIntProperty("version"));
+    DensityTest::assertThrowsWith([&]() { delete reinterpret_cast<CustomDensityForce*>(proxy.deserialize(version2)); },
                                   "unsupported version 2", "version 2 node");
-    node.setIntProperty("version", 0);
-    DensityTest::assertThrowsWith([&]() { delete reinterpret_cast<CustomDensityForce*>(proxy.deserialize(node)); },
+    SerializationNode version0 = withVersion(node, 0);
+    ASSERT_EQUAL(0, version0.getIntProperty("version"));
+    DensityTest::assertThrowsWith([&]() { delete reinterpret_cast<CustomDensityForce*>(proxy.deserialize(version0)); },
                                   "unsupported version 0", "version 0 node");
+    // The copy is complete: with version 1 it deserializes.
+    delete reinterpret_cast<CustomDensityForce*>(proxy.deserialize(withVersion(node, 1)));
 
     // The same through XML text: edit the root element's version attribute.
     stringstream buffer;

@@ -12,8 +12,16 @@ import openmmdensity
 from openmmdensity import CustomDensityForce
 
 
+def project_version():
+    """The version in the top-level CMakeLists.txt's project(): the one place it is set."""
+    import re
+    top = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "CMakeLists.txt")
+    with open(top) as f:
+        return re.search(r"project\(OpenMMDensity VERSION ([0-9.]+)", f.read()).group(1)
+
+
 def test_version_is_the_project_version():
-    assert openmmdensity.__version__ == "0.1.0"
+    assert openmmdensity.__version__ == project_version()
 
 
 def test_imported_from_the_expected_package():
@@ -49,7 +57,7 @@ def test_import_from_a_fresh_process_in_another_folder(tmp_path):
                          text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     lines = out.stdout.split("\n")
-    assert lines[0] == "0.1.0"
+    assert lines[0] == project_version()
     assert "CPU" in lines[1] and "Reference" in lines[1]
     assert "failed to load" not in out.stderr
 

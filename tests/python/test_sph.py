@@ -49,7 +49,8 @@ def test_kernel_normalisation_and_support(name):
     w = sph.kernel(name, r, h)
     dims = int(name[-2])
     measure = 2 * math.pi * r if dims == 2 else 4 * math.pi * r**2
-    integral = numpy.trapz(w * measure, r)
+    trapezoid = getattr(numpy, "trapezoid", None) or numpy.trapz   # numpy 2 renamed it
+    integral = trapezoid(w * measure, r)
     assert integral == pytest.approx(1.0, rel=1e-6)
     assert sph.kernel(name, h, h) == 0.0
     assert sph.kernel(name, 2 * h, h) == 0.0
