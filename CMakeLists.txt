@@ -38,13 +38,13 @@ endif()
 set(OPENMM_DENSITY_PLUGIN_BUILD_DIR "${CMAKE_BINARY_DIR}/plugins")
 # Where they are installed (C++ users: Platform::loadPluginsFromDirectory on it).
 if(OPENMM_DENSITY_WHEEL)
-    set(OPENMM_DENSITY_LIBRARY_INSTALL_DIR openmmdensity)
+    # Every install rule below (and in the subdirectories) then lands in the package folder:
+    # libraries in openmmdensity/, headers in openmmdensity/include/openmmdensity/.
+    set(CMAKE_INSTALL_LIBDIR openmmdensity)
+    set(CMAKE_INSTALL_INCLUDEDIR openmmdensity/include)
     set(OPENMM_DENSITY_PLUGIN_INSTALL_DIR openmmdensity/plugins)
-    set(OPENMM_DENSITY_HEADER_INSTALL_DIR openmmdensity/include)
 else()
-    set(OPENMM_DENSITY_LIBRARY_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR})
     set(OPENMM_DENSITY_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/openmmdensity/plugins")
-    set(OPENMM_DENSITY_HEADER_INSTALL_DIR ${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity)
 endif()
 
 # ---- libOpenMMDensity: public API, shared maths, serialization proxy ----
@@ -53,7 +53,7 @@ add_library(OpenMMDensity SHARED ${API_SOURCES})
 target_include_directories(OpenMMDensity PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/openmmapi/include>
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/serialization/include>
-    $<INSTALL_INTERFACE:${OPENMM_DENSITY_HEADER_INSTALL_DIR}>)
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity>)
 target_link_libraries(OpenMMDensity PUBLIC OpenMM::OpenMM)
 target_compile_definitions(OpenMMDensity PRIVATE OPENMM_DENSITY_BUILDING_SHARED_LIBRARY)
 set_target_properties(OpenMMDensity PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
@@ -88,13 +88,13 @@ if(OPENMM_DENSITY_BUILD_TESTS)
 endif()
 
 # ---- install ----
-install(TARGETS OpenMMDensity LIBRARY DESTINATION ${OPENMM_DENSITY_LIBRARY_INSTALL_DIR})
+install(TARGETS OpenMMDensity LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES openmmapi/include/CustomDensityForce.h openmmapi/include/CustomDensityKernels.h
               openmmapi/include/LammpsSplineFunction.h
               serialization/include/CustomDensityForceProxy.h
-        DESTINATION ${OPENMM_DENSITY_HEADER_INSTALL_DIR})
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity)
 install(FILES openmmapi/include/internal/windowsExportDensity.h openmmapi/include/internal/CustomDensityForceImpl.h
-        DESTINATION ${OPENMM_DENSITY_HEADER_INSTALL_DIR}/internal)
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/openmmdensity/internal)
 
 # In the wheel layout every library finds the others relative to itself: libOpenMMDensity and
 # the SWIG extension in openmmdensity/, the kernel plugins in openmmdensity/plugins/, and OpenMM's
@@ -118,10 +118,14 @@ if(OPENMM_DENSITY_WHEEL)
         list(APPEND _plugin_rpath "$ORIGIN/../../${_openmm_plugins_from_site}")
     endif()
     message(STATUS "Wheel layout: OpenMM's libraries at <site-packages>/${_openmm_lib_from_site}")
-    set_target_properties(OpenMMDensity PROPERTIES INSTALL_RPATH "${_package_rpath}")
-    # A wheel (a zip) holds no symbolic links: one libOpenMMDensity.so, not three copies.
-    set_property(TARGET OpenMMDensity PROPERTY VERSION)
-    set_property(TARGET OpenMMDensity PROPERTY SOVERSION)
+    foreach(library OpenMMDensity OpenMMDensityEAM)
+        if(TARGET ${library})
+            set_target_properties(${library} PROPERTIES INSTALL_RPATH "$ORIGIN;${_package_rpath}")
+            # A wheel (a zip) holds no symbolic links: one libX.so, not three copies.
+            set_property(TARGET ${library} PROPERTY VERSION)
+            set_property(TARGET ${library} PROPERTY SOVERSION)
+        endif()
+    endforeach()
     if(TARGET _openmmdensity)
         set_target_properties(_openmmdensity PROPERTIES INSTALL_RPATH "$ORIGIN;${_package_rpath}")
     endif()
