@@ -12,6 +12,7 @@ proxy of the installed libOpenMMDensity) with the same energy.  Prints one line 
 """
 import argparse
 import glob
+import importlib
 import math
 import os
 import sys
@@ -108,7 +109,7 @@ def main():
             "CUDA" in f or "HIP" in f for f in openmm.Platform.getPluginLoadFailures()), openmm.Platform.getPluginLoadFailures()
         for header in ("CustomDensityForce.h", "EAMPotential.h"):
             assert os.path.isfile(os.path.join(package, "include", "openmmdensity", header)), header
-        import openmmdensity.eam  # noqa: F401  (the EAM readers' library loads)
+        importlib.import_module("openmmdensity.eam")   # the EAM readers' library loads
 
     @check
     def energy_equals_hand_computation_on_reference_and_cpu():
