@@ -26,7 +26,9 @@ option(OPENMM_DENSITY_TEST_OPENCL_PLATFORM_BODIES "Run the platform test bodies 
 if(TARGET OpenMMDensityOpenCL AND OPENMM_DENSITY_TEST_OPENCL_PLATFORM_BODIES)
     list(APPEND DENSITY_TEST_PLATFORMS "OpenCL|OpenCL|single" "OpenCL|OpenCL|mixed" "OpenCL|OpenCL|double")
 endif()
-if(TARGET OpenMMDensityCUDA)
+# CUDA needs a GPU, which build machines lack: its entries are opt-in (scripts/gpu-check).
+option(OPENMM_DENSITY_TEST_CUDA "Run the platform test bodies on CUDA (needs an NVIDIA GPU)" OFF)
+if(TARGET OpenMMDensityCUDA AND OPENMM_DENSITY_TEST_CUDA)
     list(APPEND DENSITY_TEST_PLATFORMS "Cuda|CUDA|single" "Cuda|CUDA|mixed" "Cuda|CUDA|double")
 endif()
 

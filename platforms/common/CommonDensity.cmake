@@ -1,8 +1,10 @@
 # The common-compute kernel, compiled into each GPU platform's library (OpenCL, CUDA):
 # include() this from a platform's CMakeLists.txt, then density_add_common_kernel(<target>).
 # The device sources (src/kernels/*.cc) are encoded into a small static library, once.
-include_guard(GLOBAL)
+# DENSITY_COMMON_DIR is set in every includer's scope (before the guard): the function below
+# reads it from its caller's directory, and each GPU platform has its own directory scope.
 set(DENSITY_COMMON_DIR "${CMAKE_CURRENT_LIST_DIR}")
+include_guard(GLOBAL)
 file(GLOB DENSITY_COMMON_KERNELS "${DENSITY_COMMON_DIR}/src/kernels/*.cc")
 set(DENSITY_COMMON_GENERATED "${CMAKE_BINARY_DIR}/platforms/common/CommonDensityKernelSources.cpp")
 add_custom_command(OUTPUT "${DENSITY_COMMON_GENERATED}"

@@ -61,7 +61,11 @@ def _loadPlugins():
         names = []
     else:
         names = list(_openmm.Platform.loadPluginsFromDirectory(PLUGIN_DIRECTORY))
-        failures = list(_openmm.Platform.getPluginLoadFailures())
+        # Our CUDA kernel cannot load where OpenMM's CUDA platform could not (no NVIDIA driver,
+        # or no openmm-cuda package): expected there, not worth a warning.
+        platforms = [_openmm.Platform.getPlatform(i).getName() for i in range(_openmm.Platform.getNumPlatforms())]
+        failures = [f for f in _openmm.Platform.getPluginLoadFailures()
+                    if "CUDA" in platforms or "OpenMMDensityCUDA" not in f]
         if failures:
             _warnings.warn("openmmdensity: some kernel plugins failed to load:\n  "
                            + "\n  ".join(failures))
