@@ -177,7 +177,7 @@ void testThreadCounts() {
         for (int threads : {2, 3, 7, 16}) {
             unique_ptr<Run> run = makeRun(m.make, m.positions, m.periodic ? m.box : NULL, "CPU", {{"Threads", to_string(threads)}}, m.mass);
             State got = run->context->getState(State::Energy | State::Forces);
-            map<string, string> info = lastKernelInfo();
+            map<string, string> info = kernelInfo(*run);
             if (info["threads"] != to_string(threads))
                 fail(m.name + ": asked for " + to_string(threads) + " threads, the kernel ran " + info["threads"]);
             checkRelative(got.getPotentialEnergy(), expected.getPotentialEnergy(), 1e-13, m.name + ": energy with " + to_string(threads) + " threads");

@@ -28,7 +28,7 @@ struct Outcome {
 Outcome evaluateOn(const string& platform, function<CustomDensityForce*()> make, const vector<Vec3>& positions) {
     unique_ptr<Run> run = makeRun(make, positions, NULL, platform);
     State state = run->context->getState(State::Energy | State::Forces);
-    return Outcome{state.getPotentialEnergy(), state.getForces(), platform == "CPU" ? lastKernelInfo() : map<string, string>()};
+    return Outcome{state.getPotentialEnergy(), state.getForces(), platform == "CPU" ? kernelInfo(*run) : map<string, string>()};
 }
 
 // Reference and CPU (each instruction set) agree to tol, and Reference with the hand sum.
