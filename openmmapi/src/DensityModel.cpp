@@ -353,6 +353,28 @@ void DensityModel::updateParticles(const CustomDensityForce& force) {
     }
 }
 
+namespace {
+// The number of values along each argument of a discrete table (empty for other tables).
+vector<int> discreteTableSizes(const TabulatedFunction& table) {
+    vector<double> values;
+    if (const Discrete1DFunction* d = dynamic_cast<const Discrete1DFunction*>(&table)) {
+        d->getFunctionParameters(values);
+        return {(int) values.size()};
+    }
+    int x, y, z;
+    if (const Discrete2DFunction* d = dynamic_cast<const Discrete2DFunction*>(&table)) {
+        d->getFunctionParameters(x, y, values);
+        return {x, y};
+    }
+    if (const Discrete3DFunction* d = dynamic_cast<const Discrete3DFunction*>(&table)) {
+        d->getFunctionParameters(x, y, z, values);
+        return {x, y, z};
+    }
+    return {};
+}
+} // namespace
+
+
 map<string, Lepton::CustomFunction*> DensityModel::createTableFunctions() const {
     map<string, Lepton::CustomFunction*> functions;
     for (int i = 0; i < (int) tables.size(); i++) {
@@ -361,7 +383,7 @@ map<string, Lepton::CustomFunction*> DensityModel::createTableFunctions() const 
         // Lepton's code or a worker thread; it is recorded, naming the table.
         Lepton::CustomFunction* function = (cubic != NULL ? new PiecewiseCubicLeptonFunction(*cubic)
                                                           : createReferenceTabulatedFunction(*tables[i]));
-        functions[tableNames[i]] = new GuardedTableFunction(tableNames[i], function);
+        functions[tableNames[i]] = new GuardedTableFunction(tableNames[i], function, discreteTableSizes(*tables[i]));
     }
     return functions;
 }

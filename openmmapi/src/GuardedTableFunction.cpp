@@ -2,6 +2,7 @@
 
 #include "internal/GuardedTableFunction.h"
 #include "internal/ExpressionErrors.h"
+#include <cmath>
 #include <exception>
 #include <limits>
 #include <sstream>
@@ -10,6 +11,11 @@ using namespace DensityPlugin;
 
 GuardedTableFunction::GuardedTableFunction(const std::string& name, Lepton::CustomFunction* function)
     : name(name), function(function) {
+}
+
+GuardedTableFunction::GuardedTableFunction(const std::string& name, Lepton::CustomFunction* function,
+                                           const std::vector<int>& sizes)
+    : name(name), sizes(sizes), function(function) {
 }
 
 GuardedTableFunction::~GuardedTableFunction() {
@@ -30,7 +36,18 @@ double GuardedTableFunction::failed(const char* what, const double* arguments) c
     return std::numeric_limits<double>::quiet_NaN();
 }
 
+bool GuardedTableFunction::indexOutOfRange(const double* arguments) const {
+    for (int k = 0; k < (int) sizes.size(); k++) {
+        double index = std::round(arguments[k]);
+        if (!(index >= 0 && index < sizes[k]))  // NaN too
+            return true;
+    }
+    return false;
+}
+
 double GuardedTableFunction::evaluate(const double* arguments) const {
+    if (indexOutOfRange(arguments))
+        return failed("index outside the table's values", arguments);
     try {
         return function->evaluate(arguments);
     }
@@ -43,6 +60,8 @@ double GuardedTableFunction::evaluate(const double* arguments) const {
 }
 
 double GuardedTableFunction::evaluateDerivative(const double* arguments, const int* derivOrder) const {
+    if (indexOutOfRange(arguments))
+        return failed("index outside the table's values", arguments);
     try {
         return function->evaluateDerivative(arguments, derivOrder);
     }
@@ -55,5 +74,5 @@ double GuardedTableFunction::evaluateDerivative(const double* arguments, const i
 }
 
 Lepton::CustomFunction* GuardedTableFunction::clone() const {
-    return new GuardedTableFunction(name, function->clone());
+    return new GuardedTableFunction(name, function->clone(), sizes);
 }
