@@ -104,7 +104,11 @@ def main():
         plugins = sorted(os.path.basename(p) for p in glob.glob(os.path.join(package, "plugins", "*.so")))
         assert "libOpenMMDensityReference.so" in plugins and "libOpenMMDensityCPU.so" in plugins, plugins
         loaded = sorted(os.path.basename(p) for p in openmmdensity.loadedPlugins)
-        assert loaded == plugins, (loaded, plugins)
+        # Our CUDA kernel loads only where OpenMM's CUDA platform does (NVIDIA driver and
+        # openmm-cuda present); every other plugin must load.
+        platforms = [openmm.Platform.getPlatform(i).getName() for i in range(openmm.Platform.getNumPlatforms())]
+        expected = [p for p in plugins if "CUDA" in platforms or p != "libOpenMMDensityCUDA.so"]
+        assert loaded == expected, (loaded, expected)
         assert not openmm.Platform.getPluginLoadFailures() or all(
             "CUDA" in f or "HIP" in f for f in openmm.Platform.getPluginLoadFailures()), openmm.Platform.getPluginLoadFailures()
         for header in ("CustomDensityForce.h", "EAMPotential.h"):
