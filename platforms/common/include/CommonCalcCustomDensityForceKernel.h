@@ -57,6 +57,8 @@ private:
     void compilePrograms();
     /** The device program's source with the generated expression code put in. */
     std::string generateSource(bool perParticle);
+    /** The preprocessor definitions every program of this force shares (sizes, cutoff, periodicity, self term). */
+    std::map<std::string, std::string> programDefines() const;
     /** Types and weights in the force's sorted order. */
     void uploadParticleParameters();
     /** A new sorted order (Morton order of the current positions), uploaded. */

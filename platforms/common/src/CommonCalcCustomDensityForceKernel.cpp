@@ -251,6 +251,23 @@ void CommonCalcCustomDensityForceKernel::updateGlobalParameters(ContextImpl& con
     }
 }
 
+map<string, string> CommonCalcCustomDensityForceKernel::programDefines() const {
+    map<string, string> defines;
+    defines["NUM_ATOMS"] = cc.intToString(numAtoms);
+    defines["PADDED_NUM_ATOMS"] = cc.intToString(cc.getPaddedNumAtoms());
+    defines["NUM_BLOCKS"] = cc.intToString(numBlocks);
+    if (method != CustomDensityForce::NoCutoff) {
+        defines["USE_CUTOFF"] = "1";
+        defines["CUTOFF"] = cc.doubleToString(cutoff);
+        defines["CUTOFF_SQUARED"] = cc.doubleToString(cutoff * cutoff);
+    }
+    if (method == CustomDensityForce::CutoffPeriodic)
+        defines["USE_PERIODIC"] = "1";
+    if (includeSelf)
+        defines["INCLUDE_SELF"] = "1";
+    return defines;
+}
+
 string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
     // The model's trees are turned into device code by OpenMM's ExpressionUtilities.  Pair
     // functions are evaluated in "real", the embedding in "mixed" (see densityEmbedding.cc).
@@ -441,19 +458,7 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
         tableArrays[i].upload(coefficients);
         tableArgumentTypes.push_back(width > 1 ? "float" + cc.intToString(width) : "float");
     }
-    map<string, string> defines;
-    defines["NUM_ATOMS"] = cc.intToString(numAtoms);
-    defines["PADDED_NUM_ATOMS"] = cc.intToString(padded);
-    defines["NUM_BLOCKS"] = cc.intToString(numBlocks);
-    if (method != CustomDensityForce::NoCutoff) {
-        defines["USE_CUTOFF"] = "1";
-        defines["CUTOFF"] = cc.doubleToString(cutoff);
-        defines["CUTOFF_SQUARED"] = cc.doubleToString(cutoff * cutoff);
-    }
-    if (method == CustomDensityForce::CutoffPeriodic)
-        defines["USE_PERIODIC"] = "1";
-    if (includeSelf)
-        defines["INCLUDE_SELF"] = "1";
+    map<string, string> defines = programDefines();
     // A CPU device (PoCL) runs a work group's threads one after another: there the warp-style
     // tile walk pays a barrier per step, and one thread per tile is faster.
     // OPENMM_DENSITY_GPU_TILES=warp|serial overrides the choice (the tests run both on PoCL).
@@ -589,19 +594,7 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         // Densities, per-particle virials and energies: a second build of the program that
         // also writes per-particle values, run on scratch force and energy buffers so that
         // the context's are untouched (an integrator may reuse the forces of its last step).
-        map<string, string> defines;
-        defines["NUM_ATOMS"] = cc.intToString(numAtoms);
-        defines["PADDED_NUM_ATOMS"] = cc.intToString(cc.getPaddedNumAtoms());
-        defines["NUM_BLOCKS"] = cc.intToString(numBlocks);
-        if (method != CustomDensityForce::NoCutoff) {
-            defines["USE_CUTOFF"] = "1";
-            defines["CUTOFF"] = cc.doubleToString(cutoff);
-            defines["CUTOFF_SQUARED"] = cc.doubleToString(cutoff * cutoff);
-        }
-        if (method == CustomDensityForce::CutoffPeriodic)
-            defines["USE_PERIODIC"] = "1";
-        if (includeSelf)
-            defines["INCLUDE_SELF"] = "1";
+        map<string, string> defines = programDefines();
         defines["PER_PARTICLE_OUTPUT"] = "1";
         defines["PER_PARTICLE_ENERGY"] = "1";
         ComputeProgram program = cc.compileProgram(generateSource(true), defines);
