@@ -21,8 +21,8 @@ using namespace DensityPlugin;
 using std::string;
 using std::vector;
 
-constexpr double CpuDensityTables::Tolerance;
-constexpr int CpuDensityTables::MaxIntervals;
+constexpr double DensityTables::Tolerance;
+constexpr int DensityTables::MaxIntervals;
 
 namespace {
 
@@ -63,7 +63,7 @@ void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g
                                  double globalFrom, double* table, int stride, int slot, vector<double>& ratio,
                                  vector<string>& place, const string& name) {
     const double checkPoints[3] = {0.5, 0.5 - std::sqrt(3.0) / 6.0, 0.5 + std::sqrt(3.0) / 6.0};
-    const double Tolerance = CpuDensityTables::Tolerance;
+    const double Tolerance = DensityTables::Tolerance;
     vector<double> value(n + 1), slope(n + 1);
     for (int k = 0; k <= n; k++)
         value[k] = g(k < n ? lo + k * dr : lastNode, slope[k]);
@@ -120,7 +120,7 @@ void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g
     }
 }
 
-CpuDensityTables::GridCheck CpuDensityTables::tryGrid(DensityExpressions& expressions, double cutoff, double rloValue, int intervals,
+DensityTables::GridCheck DensityTables::tryGrid(DensityExpressions& expressions, double cutoff, double rloValue, int intervals,
                                                       bool timesR) {
     numTypes = expressions.getNumTypes();
     pairTimesR = timesR;
@@ -323,7 +323,7 @@ vector<KnotGrid> DensityPlugin::findKnots(const DensityModel& model, const vecto
     return found;
 }
 
-vector<double> CpuDensityTables::findKnotSpacings(const DensityModel& model, const vector<int>& functions) {
+vector<double> DensityTables::findKnotSpacings(const DensityModel& model, const vector<int>& functions) {
     vector<double> spacings;
     for (const KnotGrid& knots : findKnots(model, functions, "r"))
         spacings.push_back(knots.spacing);
@@ -335,7 +335,7 @@ vector<double> CpuDensityTables::findKnotSpacings(const DensityModel& model, con
     return unique;
 }
 
-bool CpuDensityTables::build(DensityExpressions& expressions, double cutoff, const vector<double>& knotSpacings,
+bool DensityTables::build(DensityExpressions& expressions, double cutoff, const vector<double>& knotSpacings,
                              std::string& description) {
     const double starts[] = {0.0, 1.0 / 64, 1.0 / 32, 1.0 / 16, 1.0 / 8, 1.0 / 4};
     if (!provable) {
@@ -375,7 +375,7 @@ bool CpuDensityTables::build(DensityExpressions& expressions, double cutoff, con
             return true;
         GridCheck check = tryGrid(expressions, cutoff, rloValue, intervals, timesR);
         if (verbose)
-            std::cerr << "CpuDensityTables: " << (timesR ? "r phi, " : "") << "rlo " << rlo << ", " << intervals << " intervals: " << check.flagged
+            std::cerr << "DensityTables: " << (timesR ? "r phi, " : "") << "rlo " << rlo << ", " << intervals << " intervals: " << check.flagged
                       << " above the bound, largest error ratio of the rest " << check.worst
                       << (worstPlace.empty() ? "" : " (" + worstPlace + ")") << flaggedPlaces << std::endl;
         if (!check.valid) {
@@ -450,8 +450,8 @@ bool CpuDensityTables::build(DensityExpressions& expressions, double cutoff, con
     return false;
 }
 
-CpuDensity::Tables CpuDensityTables::getTables() const {
-    CpuDensity::Tables tables;
+DensityTableLayout DensityTables::getTables() const {
+    DensityTableLayout tables;
     tables.coefficients = coefficients;
     tables.pairOffset = offsets.data();
     tables.numTypes = numTypes;

@@ -5,7 +5,6 @@
  * data that pair loops read (no OpenMM or Lepton types). */
 
 namespace DensityPlugin {
-namespace CpuDensity {
 
 /**
  * Cubic Hermite tables of f and phi on a uniform grid r_k = rlo + k / invdr, k = 0..n, built
@@ -16,7 +15,7 @@ namespace CpuDensity {
  * pairTimesR).  With a single type,
  * stride is 8 and f_ba = f_ab is not stored.
  */
-struct Tables {
+struct DensityTableLayout {
     const double* coefficients;
     const int* pairOffset;
     int numTypes, stride, n;
@@ -25,7 +24,6 @@ struct Tables {
     double pairEnd;  // phi's coefficients are all zero from this distance on
 };
 
-} // namespace CpuDensity
 } // namespace DensityPlugin
 
 #endif

@@ -29,7 +29,7 @@ OPENMM_EXPORT_DENSITY std::vector<KnotGrid> findKnots(const DensityModel& model,
  * Cubic Hermite coefficients of g (g(x, g') returns the value and sets the derivative) on the
  * nodes x_k = lo + k dr, k = 0..n (the last evaluated at lastNode instead), written as
  * c0..c3 of interval k at table[k * stride + slot]; ratio[k] is raised to the interval's error
- * ratio, checked as described for CpuDensityTables (infinite where g is not finite), with
+ * ratio, checked as described for DensityTables (infinite where g is not finite), with
  * the global error scale taken over the nodes x >= globalFrom (or from a quarter of the way to
  * where g becomes identically zero, if that is sooner); place[k] says where it peaked.
  */
@@ -65,7 +65,7 @@ OPENMM_EXPORT_DENSITY void hermiteTable(const std::function<double(double, doubl
  * an error, build() returns false and the kernel evaluates every pair exactly.  Set the environment
  * variable OPENMM_DENSITY_CPU_VERBOSE=1 to see each grid tried and its worst point.
  */
-class OPENMM_EXPORT_DENSITY CpuDensityTables {
+class OPENMM_EXPORT_DENSITY DensityTables {
 public:
     static constexpr double Tolerance = 1e-10;
     static constexpr int MaxIntervals = 16384;
@@ -93,7 +93,7 @@ public:
         this->provable = provable;
         unprovable = why;
     }
-    CpuDensity::Tables getTables() const;
+    DensityTableLayout getTables() const;
     size_t getMemoryBytes() const {
         return storage.capacity() * sizeof(double) + offsets.capacity() * sizeof(int);
     }

@@ -31,7 +31,7 @@ namespace DensityPlugin {
  *    periodic images resolved by a shift per list segment (no minimum-image arithmetic in the
  *    loops);
  *  - f and phi (or r phi) are read from cubic Hermite tables built at the first evaluation and
- *    rebuilt when a global parameter they use changes (CpuDensityTables: the error is checked
+ *    rebuilt when a global parameter they use changes (DensityTables: the error is checked
  *    against exact values at build time to be at most 1e-10 of the functions' magnitude);
  *    pairs nearer than the table's start or in intervals where the bound is not met (kinks,
  *    steps), and all pairs when no table is accepted or with NoCutoff, are evaluated exactly
@@ -139,7 +139,7 @@ private:
     std::unique_ptr<DensityExpressions> expressions;
     std::vector<ThreadData> threadData;
     CpuDensityNeighborList list;
-    CpuDensityTables tables;  // f and phi
+    DensityTables tables;  // f and phi
     CpuDensity::PassFunctions passes;
     CustomDensityForce::NonbondedMethod method;
     double cutoff = 0, skin = 0;
@@ -155,7 +155,7 @@ private:
     std::vector<double> sortedWeight, selfDensity, rho, dFdrho;  // sorted order (selfDensity: per type)
     std::vector<int> sortedType, rank;                            // rank: System index -> sorted index
     CpuDensity::Particles currentParticles;  // what the passes of the current evaluation read
-    CpuDensity::Tables currentTables;
+    DensityTableLayout currentTables;
     int numListBuilds = 0, numTableBuilds = 0;
 };
 

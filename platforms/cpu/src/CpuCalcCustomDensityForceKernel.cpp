@@ -143,7 +143,7 @@ void CpuCalcCustomDensityForceKernel::initialize(const System& system, const Cus
     };
     tablesUseParameter = usedBy(tabulated);
     embeddingUsesParameter = usedBy(embeddings);
-    knotSpacings = CpuDensityTables::findKnotSpacings(model, tabulated);
+    knotSpacings = DensityTables::findKnotSpacings(model, tabulated);
     breakpoints.initialize(model, tabulated);
     embeddingTables.setKnots(findKnots(model, embeddings, "rho"));
     setEmbeddingWeights();

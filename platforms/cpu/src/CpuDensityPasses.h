@@ -22,6 +22,10 @@
 namespace DensityPlugin {
 namespace CpuDensity {
 
+/** The pair loops' short name for the checked tables' layout (internal/DensityTableLayout.h). */
+typedef DensityTableLayout Tables;
+
+
 /** Particle data in the neighbour list's (cell-sorted) order. */
 struct Particles {
     const double *x, *y, *z;  // positions, shifted into the box the list was built in

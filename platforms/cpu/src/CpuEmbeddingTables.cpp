@@ -42,7 +42,7 @@ void CpuEmbeddingTables::build(DensityExpressions& expressions, int type, double
     }
     if (!(hi > lo))
         return;
-    const int MaxIntervals = CpuDensityTables::MaxIntervals;
+    const int MaxIntervals = DensityTables::MaxIntervals;
     auto F = [&](double rho, double& slope) { return expressions.embedding(type, rho, table.weight, slope); };
     vector<double> coefficients, ratio;
     vector<string> place;

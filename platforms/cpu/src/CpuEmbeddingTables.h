@@ -12,7 +12,7 @@ namespace DensityPlugin {
 
 /**
  * F_t(rho, m_t) and F'_t tabulated in rho for each type t whose particles all have the same
- * weight m_t, with the error bound of CpuDensityTables (checked against exact values at three
+ * weight m_t, with the error bound of DensityTables (checked against exact values at three
  * points of every interval; intervals above the bound are evaluated exactly).  A table covers
  * the densities met so far plus a margin (a quarter of their spread); when a density falls
  * outside it (or a global parameter F uses changes) the kernel evaluates F exactly for that
