@@ -1,0 +1,169 @@
+"""The l = 2 shape mode of a drop, measured independently of the drop's orientation.
+
+A free drop carries some angular momentum (thermal, and whatever removal at release leaves),
+so the axes of its deformation turn while it oscillates.  In 2D the mode's complex amplitude
+
+    Q(t) = <x^2> - <y^2> + 2i <xy>   (second moments about the centre of mass)
+
+is A(t) exp(2i theta(t)) with theta the angle of the long principal axis of the inertia
+tensor and |A| = lambda_max - lambda_min.  The old estimator q = Re Q = A cos(2 theta) mixes
+the rotation into the oscillation (a beat at omega +- 2 dtheta/dt).  Here the principal axes
+are followed continuously through their angle: Q^2 = A^2 exp(4i theta) does not change sign
+when A passes through zero (the axes swap), so its phase gives theta(t) up to the pi/2 of the
+swap (a free drop turns at a constant rate: the phase is fitted as theta0 + rate t from the
+peak of Q^2's spectrum); the signed amplitude in that turning frame, s(t) = Re(Q exp(-2i theta)),
+is A(t), whose period is the mode's.
+
+In 3D the traceless second-moment tensor of an axisymmetric (prolate/oblate) l = 2
+deformation is a diag(2, -1, -1) in its own frame whatever that frame is; det = 2 a^3, so
+s = cbrt(det / 2) is the signed amplitude, invariant under any rotation of the drop.
+
+Both feed the damped-cosine fit s ~ B + C t + A0 exp(-g t) cos(w t + phi).
+"""
+import math
+
+import numpy as np
+
+
+def fit_damped_cosine(t, q):
+    """q ~ B + C t + A exp(-g t) cos(w t + phi): grid over (w, g), linear least squares for the
+    rest, then a local refinement.  Returns (period, damping g, residual rms, (w, g, coefficients)).
+    q may have several columns: they are fitted with one w and g (own B, C, A, phi each)."""
+    t = np.asarray(t, float) - t[0]
+    q = np.asarray(q, float)
+    span = t[-1]
+    if len(t) < 8 or not span > 0:
+        raise ValueError("fit_damped_cosine: need at least 8 samples over a positive time span")
+    if not np.all(np.isfinite(q)):
+        raise ValueError("fit_damped_cosine: the signal has non-finite values")
+
+    def solve(w, g):
+        e = np.exp(-g * t)
+        design = np.stack([np.ones_like(t), t, e * np.cos(w * t), e * np.sin(w * t)], 1)
+        coefficients, _, _, _ = np.linalg.lstsq(design, q, rcond=None)
+        residual = q - design @ coefficients
+        return float((residual ** 2).mean()), coefficients
+
+    best = None
+    for w in np.linspace(2 * math.pi / span, 2 * math.pi / (span / 30), 600):
+        for g in (0.0, 0.1 / span, 0.3 / span, 1.0 / span, 3.0 / span):
+            value, coefficients = solve(w, g)
+            if best is None or value < best[0]:
+                best = (value, w, g, coefficients)
+    _, w, g, _ = best
+    step_w, step_g = w * 0.01, max(g, 0.1 / span) * 0.5
+    for _ in range(60):   # coordinate refinement
+        improved = False
+        for dw, dg in ((step_w, 0), (-step_w, 0), (0, step_g), (0, -step_g)):
+            if g + dg < 0:
+                continue
+            value, coefficients = solve(w + dw, g + dg)
+            if value < best[0]:
+                best = (value, w + dw, g + dg, coefficients)
+                w, g = w + dw, g + dg
+                improved = True
+        if not improved:
+            step_w *= 0.5
+            step_g *= 0.5
+    value, w, g, coefficients = best
+    return 2 * math.pi / w, g, math.sqrt(value), (w, g, coefficients)
+
+
+def _moving_average(values, width):
+    """Centred running mean over `width` samples, the window shortened at the ends."""
+    if width <= 1:
+        return np.asarray(values)
+    kernel = np.ones(width)
+    sums = np.convolve(values, kernel, mode="same")
+    counts = np.convolve(np.ones(len(values)), kernel, mode="same")
+    return sums / counts
+
+
+def quadrupole_2d(x2, y2, xy):
+    """The 2D l = 2 amplitude Q = <x^2> - <y^2> + 2i<xy> (complex array)."""
+    return np.asarray(x2, float) - np.asarray(y2, float) + 2j * np.asarray(xy, float)
+
+
+def principal_frame_amplitude(t, q, smooth=None):
+    """Signed l = 2 amplitude in the frame of the principal axes, followed continuously.
+
+    t: uniform times; q: complex Q(t).  The axes of a free drop turn at the constant rate
+    L / I (its angular momentum over its moment of inertia), so theta(t) = theta0 + rate t:
+    Q^2 = A^2 exp(4i theta) has, for any real A(t), its strongest Fourier component at the
+    frequency 4 rate (A^2 = mean + oscillation at 2 w, whose side peaks are half as high),
+    and that component's phase is 4 theta0.  A zero-padded FFT of Q^2 finds the peak, a
+    parabola through its three highest bins refines it.  `smooth` (time units, optional)
+    averages Q^2 first, for very noisy series.  Returns (s, theta, rate): s(t) real, theta(t)
+    the principal-axis angle (radians, continuous), rate its rate of turn."""
+    t = np.asarray(t, float)
+    q = np.asarray(q, complex)
+    if len(t) < 3 or len(t) != len(q):
+        raise ValueError("principal_frame_amplitude: need matching t and Q with at least 3 samples")
+    if not np.all(np.isfinite(q)):
+        raise ValueError("principal_frame_amplitude: Q has non-finite values")
+    dt = (t[-1] - t[0]) / (len(t) - 1)
+    q2 = q * q
+    if smooth:
+        q2 = _moving_average(q2, max(1, int(round(smooth / dt))))
+    pad = 16 * len(q2)
+    spectrum = np.abs(np.fft.fft(q2, pad))
+    k = int(spectrum.argmax())
+    left, right = spectrum[k - 1], spectrum[(k + 1) % pad]
+    curvature = left - 2 * spectrum[k] + right
+    shift = 0.5 * (left - right) / curvature if curvature < 0 else 0.0
+    frequency = 2 * math.pi * np.fft.fftfreq(pad, dt)[k] + shift * 2 * math.pi / (pad * dt)
+    tau = t - t[0]
+    phase = np.angle((q2 * np.exp(-1j * frequency * tau)).sum())
+    rate = frequency / 4.0
+    theta = (phase + frequency * tau) / 4.0
+    s = (q * np.exp(-2j * theta)).real
+    return s, theta, float(rate)
+
+
+def period_2d(t, x2, y2, xy, smooth=None):
+    """Period of the 2D l = 2 mode from the second moments, independent of the orientation.
+
+    Returns a dict: period, damping, rate (the
+    axes' mean rate of turn, rad per time unit), signal s(t), theta(t), fit (w, g, coefficients),
+    residual rms."""
+    t = np.asarray(t, float)
+    s, theta, rate = principal_frame_amplitude(t, quadrupole_2d(x2, y2, xy), smooth)
+    period, damping, residual, fit = fit_damped_cosine(t, s)
+    return dict(period=period, damping=damping, rate=rate, signal=s, theta=theta, fit=fit, residual=residual)
+
+
+def traceless_moments(positions, masses=None):
+    """(3, 3) traceless second-moment tensor <r r> - <r^2>/3 about the centre of mass."""
+    x = np.asarray(positions, float)
+    m = np.ones(len(x)) if masses is None else np.asarray(masses, float)
+    r = x - (m[:, None] * x).sum(0) / m.sum()
+    tensor = (m[:, None, None] * r[:, :, None] * r[:, None, :]).sum(0) / m.sum()
+    return tensor - np.trace(tensor) / 3.0 * np.eye(3)
+
+
+def signed_amplitude_3d(tensors):
+    """s = cbrt(det(Qt) / 2) for each traceless tensor Qt (array (T, 3, 3)): the signed
+    amplitude a of an axisymmetric l = 2 deformation a diag(2, -1, -1) (prolate a > 0,
+    oblate a < 0), whatever the orientation of its axis."""
+    tensors = np.asarray(tensors, float)
+    if tensors.ndim != 3 or tensors.shape[1:] != (3, 3):
+        raise ValueError("signed_amplitude_3d: expected an array of 3x3 tensors")
+    traceless = tensors - np.trace(tensors, axis1=1, axis2=2)[:, None, None] / 3.0 * np.eye(3)
+    return np.cbrt(np.linalg.det(traceless) / 2.0)
+
+
+def period_3d(t, tensors):
+    """Period of the 3D l = 2 mode from the second-moment tensors (rotation invariant)."""
+    s = signed_amplitude_3d(tensors)
+    period, damping, residual, fit = fit_damped_cosine(t, s)
+    return dict(period=period, damping=damping, signal=s, fit=fit, residual=residual)
+
+
+def mean_and_error(values):
+    """Mean and standard error of the mean over independent realisations (nan error for one)."""
+    values = np.asarray([v for v in values if v is not None and math.isfinite(v)], float)
+    if len(values) == 0:
+        return float("nan"), float("nan")
+    if len(values) == 1:
+        return float(values[0]), float("nan")
+    return float(values.mean()), float(values.std(ddof=1) / math.sqrt(len(values)))
