@@ -26,8 +26,19 @@ if(OPENMM_DENSITY_BUILD_TESTS AND OPENMM_DENSITY_BUILD_PYTHON)
     add_test(NAME example_isomorphism
              COMMAND ${EXAMPLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/isomorphism.py --N 61 --steps 100
                      --output ${CMAKE_CURRENT_BINARY_DIR}/output)
-    add_test(NAME example_rayleigh_quick
-             COMMAND ${EXAMPLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/rayleigh_drop.py --quick
+    # The paper's experiments in their --quick modes, two realisations each (the mean and
+    # standard error over realisations, the JSON and the figure are made as in a real run).
+    add_test(NAME example_surface_tension_quick
+             COMMAND ${EXAMPLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/surface_tension.py --quick --realisations 2
                      --output ${CMAKE_CURRENT_BINARY_DIR}/output)
-    set_tests_properties(example_isomorphism example_rayleigh_quick PROPERTIES ENVIRONMENT "${EXAMPLE_ENV}" LABELS examples)
+    add_test(NAME example_rayleigh_quick
+             COMMAND ${EXAMPLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/rayleigh_drop.py --quick --realisations 2
+                     --output ${CMAKE_CURRENT_BINARY_DIR}/output)
+    add_test(NAME example_rayleigh3d_quick
+             COMMAND ${EXAMPLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/rayleigh_drop3d.py --quick --realisations 2
+                     --output ${CMAKE_CURRENT_BINARY_DIR}/output)
+    set_tests_properties(example_isomorphism example_surface_tension_quick example_rayleigh_quick
+                         example_rayleigh3d_quick PROPERTIES ENVIRONMENT "${EXAMPLE_ENV}" LABELS examples)
+    # rayleigh_drop.py --quick takes sigma from surface_tension.py --quick's JSON when it exists
+    set_tests_properties(example_rayleigh_quick PROPERTIES DEPENDS example_surface_tension_quick)
 endif()

@@ -14,9 +14,10 @@ swap (a free drop turns at a constant rate: the phase is fitted as theta0 + rate
 peak of Q^2's spectrum); the signed amplitude in that turning frame, s(t) = Re(Q exp(-2i theta)),
 is A(t), whose period is the mode's.
 
-In 3D the traceless second-moment tensor of an axisymmetric (prolate/oblate) l = 2
-deformation is a diag(2, -1, -1) in its own frame whatever that frame is; det = 2 a^3, so
-s = cbrt(det / 2) is the signed amplitude, invariant under any rotation of the drop.
+In 3D the traceless second-moment tensor is a vector in the 5-dimensional space of l = 2
+shapes; the oscillating mode's shape is its leading principal component over a window of
+several periods (followed through the run), and the amplitude is the projection on it:
+invariant under any rotation of the drop, and blind to the other four shapes' noise.
 
 Both feed the damped-cosine fit s ~ B + C t + A0 exp(-g t) cos(w t + phi).
 """
@@ -143,20 +144,74 @@ def traceless_moments(positions, masses=None):
 
 def signed_amplitude_3d(tensors):
     """s = cbrt(det(Qt) / 2) for each traceless tensor Qt (array (T, 3, 3)): the signed
-    amplitude a of an axisymmetric l = 2 deformation a diag(2, -1, -1) (prolate a > 0,
-    oblate a < 0), whatever the orientation of its axis."""
-    tensors = np.asarray(tensors, float)
-    if tensors.ndim != 3 or tensors.shape[1:] != (3, 3):
-        raise ValueError("signed_amplitude_3d: expected an array of 3x3 tensors")
+    amplitude a of an exactly axisymmetric l = 2 deformation a diag(2, -1, -1) (prolate a > 0,
+    oblate a < 0), whatever the orientation of its axis.  (With a non-axisymmetric part e,
+    diag(2a, -a + e, -a - e), det = 2a(a^2 - e^2) changes sign for |a| < |e|: thermal drops
+    need mode_amplitude_3d.)"""
+    tensors = _tensors(tensors)
     traceless = tensors - np.trace(tensors, axis1=1, axis2=2)[:, None, None] / 3.0 * np.eye(3)
     return np.cbrt(np.linalg.det(traceless) / 2.0)
 
 
-def period_3d(t, tensors):
-    """Period of the 3D l = 2 mode from the second-moment tensors (rotation invariant)."""
-    s = signed_amplitude_3d(tensors)
+def _tensors(tensors):
+    tensors = np.asarray(tensors, float)
+    if tensors.ndim != 3 or tensors.shape[1:] != (3, 3):
+        raise ValueError("expected an array of 3x3 tensors, got shape %s" % (tensors.shape,))
+    if not np.all(np.isfinite(tensors)):
+        raise ValueError("the tensors have non-finite values")
+    return tensors
+
+
+def mode_amplitude_3d(t, tensors, window=None):
+    """Amplitude of the dominant l = 2 mode of a 3D drop, followed continuously.
+
+    The traceless second-moment tensor Q(t) is a vector q(t) in the 5-dimensional space of
+    l = 2 shapes (components xx, yy, zz, sqrt2 xy, sqrt2 xz, sqrt2 yz: the Frobenius norm).
+    The mode's shape U (a unit vector there: prolate along some axis, or any other l = 2
+    shape) is the leading eigenvector of sum_tau w(t - tau) q(tau) q(tau)^T, its sign kept
+    continuous; s(t) = U(t) . q(t).  By default (window None) w = 1: one shape for the whole
+    run, right for a drop released without angular momentum (its axes stay put).  A Gaussian
+    window of rms width `window` (a period or more: shorter windows lock onto the thermal
+    shapes near the mode's zeros) follows axes that turn slowly.  Rotating the drop rotates
+    U and q together, so s does not depend on the orientation; noise in the other four
+    shapes is projected out (unlike signed_amplitude_3d).  Returns (s, U), U of shape (T, 6)."""
+    t = np.asarray(t, float)
+    tensors = _tensors(tensors)
+    if len(t) != len(tensors) or len(t) < 3:
+        raise ValueError("mode_amplitude_3d: need matching times and tensors, at least 3")
+    traceless = tensors - np.trace(tensors, axis1=1, axis2=2)[:, None, None] / 3.0 * np.eye(3)
+    r2 = math.sqrt(2.0)
+    q = np.stack([traceless[:, 0, 0], traceless[:, 1, 1], traceless[:, 2, 2], r2 * traceless[:, 0, 1],
+                  r2 * traceless[:, 0, 2], r2 * traceless[:, 1, 2]], 1)
+    outer = q[:, :, None] * q[:, None, :]
+    if window is None:
+        values, vectors = np.linalg.eigh(outer.sum(0))
+        u = vectors[:, -1] if vectors[:, -1] @ q[0] >= 0 else -vectors[:, -1]
+        return q @ u, np.tile(u, (len(t), 1))
+    shapes = np.empty_like(q)
+    amplitude = np.empty(len(t))
+    previous = None
+    for k in range(len(t)):
+        w = np.exp(-0.5 * ((t - t[k]) / window) ** 2)
+        values, vectors = np.linalg.eigh(np.tensordot(w, outer, axes=1))
+        u = vectors[:, -1]
+        if previous is None:
+            # start with the sign that makes the first amplitude positive
+            if u @ q[0] < 0:
+                u = -u
+        elif u @ previous < 0:
+            u = -u
+        shapes[k] = u
+        amplitude[k] = u @ q[k]
+        previous = u
+    return amplitude, shapes
+
+
+def period_3d(t, tensors, window=None):
+    """Period of the 3D l = 2 mode from the second-moment tensors (mode_amplitude_3d)."""
+    s, shapes = mode_amplitude_3d(t, tensors, window)
     period, damping, residual, fit = fit_damped_cosine(t, s)
-    return dict(period=period, damping=damping, signal=s, fit=fit, residual=residual)
+    return dict(period=period, damping=damping, signal=s, shapes=shapes, fit=fit, residual=residual)
 
 
 def mean_and_error(values):

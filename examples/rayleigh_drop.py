@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Rayleigh oscillations and Laplace pressure of Hoover's 2D SPH / embedded-atom drop.
+"""Rayleigh oscillations and Laplace pressure of Hoover's 2D SPH / embedded-atom drop, over
+independent realisations.
 
 W. G. Hoover, Physica A 260 (1998) 244: a 2107-particle drop (radius ~27) of the 2D model
 
@@ -13,28 +14,33 @@ then released, oscillates with the period of Rayleigh's n = 2 mode of a 2D drop,
 (paper: observed period ~1400 against ~1260 predicted), and its interior pressure is the
 Laplace pressure Delta P = sigma / R.
 
-This script:
+Each realisation (its own seed for the initial velocities):
   1. starts from the hexagonal patch (number density 1) with random velocities, inside the
      smooth wall  wall_k max(0, (x/a)^2 + (y/b)^2 - 1)^2  (a CustomExternalForce, global
      parameter wall_k), a = 1.1 R0, b = R0/1.1, pi a b = pi R0^2 = N (the drop's own area);
-  2. runs Gaussian isokinetic dynamics (KE/N = 0.01) to t = 1000;
-  3. releases the drop: wall_k = 0 and the integrator switched (CompoundIntegrator) to plain
-     velocity Verlet, and runs it freely for --free time units;
-  4. records <x^2>, <y^2>, <xy> about the centre of mass (openmmdensity.reporters.inertiaMoments)
-     and measures the period of q(t) = <x^2> - <y^2> three ways: a damped-cosine fit, the
-     turning points and the mean-level crossings of q smoothed over 1/12 of Rayleigh's period;
-  5. measures the pressure near the centre from the per-particle virials of the
-     CustomDensityForce (getParticleVirials): for the set S of the ~100 particles nearest
-     the centre of mass, in 2D,
-         P = sum_{i in S} (KE_i + (W_i,xx + W_i,yy)/2) / sum_{i in S} (1/rho_i),
-     the local form of P A = 2 KE/2 + trace(W)/2 with each particle's own area 1/rho_i;
-     averaged over the free run, it is compared with sigma / R;
-  6. compares the period with Rayleigh's, using sigma measured by surface_tension.py
-     (examples/output/surface_tension.json, fluid) if present, and the Laplace sigma = P R.
+  2. runs Gaussian isokinetic dynamics (KE/N = 0.01) for --equilibrate time units;
+  3. releases the drop: wall_k = 0, the total momentum and angular momentum removed from the
+     velocities, and the integrator switched (CompoundIntegrator) to plain velocity Verlet;
+     it runs freely for --free time units;
+  4. records the second moments <x^2>, <y^2>, <xy> about the centre of mass and measures the
+     period of the l = 2 mode with drop_modes.period_2d (principal axes followed in a turning
+     frame: independent of the drop's orientation); the old estimator (a damped cosine fitted
+     to <x^2> - <y^2>) is printed beside it;
+  5. measures the pressure near the centre from the per-particle virials (getParticleVirials):
+     for the ~100 particles S nearest the centre of mass,
+         P = sum_{i in S} (KE_i + (W_i,xx + W_i,yy)/2) / sum_{i in S} (1/rho_i);
+  6. measures the drop's radius R = sqrt(2 <r^2>) (uniform-disc equivalent) and mean density
+     rho = N / (pi R^2) (m = 1), and Rayleigh's period 2 pi sqrt(rho R^3 / (6 sigma)) with
+     sigma from surface_tension.py (examples/output/surface_tension.json: the mean over its
+     realisations) and with the Laplace sigma = P R of the same drop.
+The headline numbers are means over the realisations with the standard error of the mean
+(their spread / sqrt(K)); each realisation's numbers are in the JSON file.
 
-    rayleigh_drop.py            the paper's experiment (N = 2107, t = 1000 + 4000; ~6 CPU-minutes)
-    rayleigh_drop.py --quick    a short test run (N = 331, t = 100 + 700): NOT the paper's numbers
-    rayleigh_drop.py --reanalyse   redo analysis and figures from the saved JSON (no simulation)
+    rayleigh_drop.py                  4 realisations of the paper's experiment (N = 2107,
+                                      t = 1000 + 4000; ~2 min each on the CPU kernel, 2 cores)
+    rayleigh_drop.py --full           16 realisations, t = 1000 + 6000
+    rayleigh_drop.py --quick          a short test run (N = 217, t = 50 + 500): NOT the paper's numbers
+    rayleigh_drop.py --reanalyse      redo analysis and figures from the saved JSON (no simulation)
 """
 import argparse
 import json
@@ -47,6 +53,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import paper_common as pc  # noqa: E402
+import drop_modes  # noqa: E402
 
 import openmm as mm  # noqa: E402
 
@@ -56,7 +63,10 @@ PAPER = dict(N=2107, radius=27.0, period_observed=1400.0, period_predicted=1260.
 def parse_arguments():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--quick", action="store_true", help="a short test run (N = 331, t = 100 + 700)")
+    parser.add_argument("--quick", action="store_true", help="a short test run (N = 217, t = 50 + 500)")
+    parser.add_argument("--full", action="store_true", help="publication-grade: 16 realisations, t = 1000 + 6000")
+    parser.add_argument("--realisations", type=int, help="independent realisations (default 4; --full 16)")
+    parser.add_argument("--threads", type=int, help="CPU platform threads (default: OpenMM's choice)")
     parser.add_argument("--N", type=int, help="particles (1 + 3n(n+1); default 2107)")
     parser.add_argument("--equilibrate", type=float, help="isokinetic time in the enclosure (default 1000)")
     parser.add_argument("--free", type=float, help="free time after release (default 4000)")
@@ -69,17 +79,21 @@ def parse_arguments():
     parser.add_argument("--sigma", type=float, help="surface tension for the prediction (default: from "
                                                     "surface_tension.json, else the paper's 0.075)")
     parser.add_argument("--platform", default="auto")
-    parser.add_argument("--seed", type=int, default=27)
+    parser.add_argument("--seed", type=int, default=27, help="realisation k uses seed + k (default 27)")
     parser.add_argument("--output", default=pc.OUTPUT_DIR)
     parser.add_argument("--reanalyse", action="store_true",
                         help="redo the analysis and figures of the run saved in the output folder's JSON")
     args = parser.parse_args()
     if args.N is None:
-        args.N = 331 if args.quick else 2107
+        args.N = 217 if args.quick else 2107
     if args.equilibrate is None:
-        args.equilibrate = 100.0 if args.quick else 1000.0
+        args.equilibrate = 50.0 if args.quick else 1000.0
     if args.free is None:
-        args.free = 700.0 if args.quick else 4000.0
+        args.free = 500.0 if args.quick else (6000.0 if args.full else 4000.0)
+    if args.realisations is None:
+        args.realisations = 16 if args.full else 4
+    if args.realisations < 1:
+        parser.error("--realisations must be at least 1")
     return args
 
 
@@ -97,86 +111,8 @@ def central_pressure(drop, count):
     return (kinetic + virial) / area, kinetic / area, virial / area, float(rho.mean())
 
 
-def fit_damped_cosine(t, q):
-    """q ~ B + C t + A exp(-g t) cos(w t + phi): grid over (w, g), linear least squares for the
-    rest, then a local refinement.  Returns (period, damping g, residual rms, parameters).
-    q may have several columns: they are fitted with one w and g (own B, C, A, phi each)."""
-    t = np.asarray(t, float) - t[0]
-    q = np.asarray(q, float)
-    span = t[-1]
-
-    def solve(w, g):
-        e = np.exp(-g * t)
-        design = np.stack([np.ones_like(t), t, e * np.cos(w * t), e * np.sin(w * t)], 1)
-        coefficients, _, _, _ = np.linalg.lstsq(design, q, rcond=None)
-        residual = q - design @ coefficients
-        return float((residual ** 2).mean()), coefficients
-
-    best = None
-    for w in np.linspace(2 * math.pi / span, 2 * math.pi / (span / 30), 600):
-        for g in (0.0, 0.1 / span, 0.3 / span, 1.0 / span, 3.0 / span):
-            value, coefficients = solve(w, g)
-            if best is None or value < best[0]:
-                best = (value, w, g, coefficients)
-    _, w, g, _ = best
-    step_w, step_g = w * 0.01, max(g, 0.1 / span) * 0.5
-    for _ in range(60):   # coordinate refinement
-        improved = False
-        for dw, dg in ((step_w, 0), (-step_w, 0), (0, step_g), (0, -step_g)):
-            if g + dg < 0:
-                continue
-            value, coefficients = solve(w + dw, g + dg)
-            if value < best[0]:
-                best = (value, w + dw, g + dg, coefficients)
-                w, g = w + dw, g + dg
-                improved = True
-        if not improved:
-            step_w *= 0.5
-            step_g *= 0.5
-    value, w, g, coefficients = best
-    return 2 * math.pi / w, g, math.sqrt(value), (w, g, coefficients)
-
-
-def half_periods(t, q, smooth=100.0, separation=250.0):
-    """Times of the successive extrema of q (smoothed over `smooth` time units, to remove the
-    fast sound-wave ripple), no two closer than `separation`, and of the crossings of q
-    through the mean of its extrema.  Each gives half-period estimates."""
-    t = np.asarray(t, float)
-    q = np.asarray(q, float)
-    dt = t[1] - t[0]
-    width = max(1, int(round(smooth / dt)))
-    kernel = np.ones(width) / width
-    padded = np.r_[np.full(width, q[0]), q, np.full(width, q[-1])]
-    qs = np.convolve(padded, kernel, mode="same")[width:-width]
-    extrema = [(t[0], qs[0])]        # released at rest at the extreme of the enclosed shape
-    for k in range(1, len(qs) - 1):
-        if (qs[k] - qs[k - 1]) * (qs[k + 1] - qs[k]) < 0 and t[k] - t[0] > 0.5 * separation:
-            if t[k] - extrema[-1][0] < separation:
-                continue   # a ripple within `separation` of the last turning point
-            extrema.append((t[k], qs[k]))
-    if t[-1] - extrema[-1][0] < 0.5 * separation:
-        extrema = extrema[:-1]   # a turning point at the very end is not trusted
-    level = np.mean([e[1] for e in extrema]) if len(extrema) > 1 else qs.mean()
-    crossings = []
-    for k in range(len(qs) - 1):
-        if (qs[k] - level) * (qs[k + 1] - level) < 0:
-            crossing = t[k] + (level - qs[k]) * (t[k + 1] - t[k]) / (qs[k + 1] - qs[k])
-            if not crossings or crossing - crossings[-1] > 0.5 * separation:
-                crossings.append(crossing)
-    return extrema, crossings, qs
-
-
-def period_statistics(times):
-    """2 x the mean and the spread of the intervals between successive times (half-periods)."""
-    if len(times) < 2:
-        return float("nan"), float("nan"), []
-    halves = np.diff(times)
-    return float(2 * halves.mean()), float(2 * halves.std(ddof=1)) if len(halves) > 1 else float("nan"), \
-        halves.tolist()
-
-
-def simulate(args):
-    """Run the experiment; return the raw record (also what the JSON file holds)."""
+def simulate(args, seed, progress, label=""):
+    """Run one realisation; return its raw record (also what the JSON file holds)."""
     n = args.N
     platform = pc.choose_platform(args.platform)
     x0 = pc.hexagonal_patch(n)
@@ -192,19 +128,14 @@ def simulate(args):
     integrator.addIntegrator(pc.isokinetic_integrator(args.dt, args.temperature))
     integrator.addIntegrator(pc.damped_integrator(args.dt, 0.0))   # gamma = 0: velocity Verlet
     integrator.setCurrentIntegrator(0)
-    v0 = pc.random_velocities(x0, args.temperature, args.seed)
-    drop = pc.Drop(x0, integrator, platform, velocities=v0, wall=wall, eps=args.eps)
-    print("Hoover's 2D drop, N = %d, eps = %g, dt = %g, platform %s" % (n, args.eps, args.dt, drop.platform))
-    print("machine: %s" % pc.machine_description())
-    print("enclosure: ellipse a = %.3f, b = %.3f (a/b = %.4f), k = %g; drop area radius R0 = sqrt(N/pi) = %.3f"
-          % (a, b, a / b, args.wall, r0))
-    sys.stdout.flush()
+    v0 = pc.random_velocities(x0, args.temperature, seed)
+    properties = {"Threads": str(args.threads)} if args.threads and platform.getName() == "CPU" else None
+    drop = pc.Drop(x0, integrator, platform, velocities=v0, wall=wall, eps=args.eps, properties=properties)
 
     every_moment = max(1, int(round(2.0 / args.dt)))       # moments every 2 time units
     pressure_every = 5                                     # pressure every 5th moment sample
     steps_eq = int(round(args.equilibrate / args.dt))
     steps_free = int(round(args.free / args.dt))
-    progress = pc.Progress((steps_eq + steps_free) * n, "rayleigh")
     record = dict(t=[], x2=[], y2=[], xy=[], released=[], pressures=[], energies=[])
     released = [False]
 
@@ -223,19 +154,25 @@ def simulate(args):
     cpu_start = time.process_time()
     sample(0.0)
     pc.run(drop, steps_eq, every_moment, sample, progress, weight=n,
-           note=lambda: "enclosed t=%.0f <x2>=%.2f <y2>=%.2f" % (record["t"][-1], record["x2"][-1], record["y2"][-1]))
+           note=lambda: label + "enclosed t=%.0f <x2>=%.2f <y2>=%.2f" % (record["t"][-1], record["x2"][-1], record["y2"][-1]))
     potential, pair, many_body, kinetic = drop.energies()
     wall_energy = drop.context.getState(getEnergy=True, groups={1}).getPotentialEnergy()._value
     xr, vr = drop.positions(), drop.velocities()
     xr = xr - xr.mean(0)
     angular = float((xr[:, 0] * vr[:, 1] - xr[:, 1] * vr[:, 0]).sum())   # m = 1
     record.update(release_angular_momentum=angular, release_rotation_rate=angular / float((xr ** 2).sum()))
-    record.update(release_time=drop.time(), release_x=drop.positions().tolist(),
-                  release_rho=drop.densities().tolist(), release_energy=potential + kinetic,
+    keep_snapshots = seed == args.seed     # the first realisation's snapshots, for the figure
+    record.update(release_time=drop.time(), release_x=drop.positions().tolist() if keep_snapshots else None,
+                  release_rho=drop.densities().tolist() if keep_snapshots else None, release_energy=potential + kinetic,
                   release_kinetic=kinetic, release_potential=potential, release_wall_energy=wall_energy,
                   enclosure=[a, b], r0=r0)
-    # release: wall_k = 0 (no wall), velocity Verlet (no thermostat)
+    # release: wall_k = 0 (no wall), no momentum, no angular momentum, velocity Verlet (no thermostat)
     drop.context.setParameter("wall_k", 0.0)
+    vr = vr - vr.mean(0)
+    rotation = angular / float((xr ** 2).sum())
+    vr = vr - rotation * np.stack([-xr[:, 1], xr[:, 0]], 1)
+    drop.context.setVelocities(pc.to_vec3(vr))
+    record["release_kinetic_after_removal"] = 0.5 * float((vr ** 2).sum())
     integrator.setCurrentIntegrator(1)
     released[0] = True
 
@@ -246,165 +183,155 @@ def simulate(args):
             record["energies"].append((t, p + ke, ke))
 
     pc.run(drop, steps_free, every_moment, sample_free, progress, weight=n,
-           note=lambda: "free t=%.0f <x2>-<y2>=%+.3f" % (record["t"][-1], record["x2"][-1] - record["y2"][-1]))
-    progress.finish()
-    record.update(seconds=time.time() - start, cpu_seconds=time.process_time() - cpu_start,
-                  final_x=drop.positions().tolist(), final_rho=drop.densities().tolist(),
+           note=lambda: label + "free t=%.0f <x2>-<y2>=%+.3f" % (record["t"][-1], record["x2"][-1] - record["y2"][-1]))
+    record.update(seed=seed, seconds=time.time() - start, cpu_seconds=time.process_time() - cpu_start,
+                  final_x=drop.positions().tolist() if keep_snapshots else None,
+                  final_rho=drop.densities().tolist() if keep_snapshots else None,
                   platform=drop.platform, machine=pc.machine_description())
     return record
 
 
-def analyse(args, record, tag):
+def rayleigh_period_2d(sigma, radius, density):
+    """Rayleigh's n = 2 period of a 2D drop: omega^2 = 6 sigma / (rho R^3)."""
+    return 2 * math.pi * math.sqrt(density * radius ** 3 / (6 * sigma)) if sigma > 0 else float("nan")
+
+
+def surface_tension_from_file(args):
+    """(sigma, its standard error, where from): --sigma, else surface_tension.json's fluid
+    mean over realisations, else the paper's 0.075 (error 0)."""
+    if args.sigma is not None:
+        return args.sigma, 0.0, "--sigma"
+    path = os.path.join(args.output, "surface_tension_quick.json" if args.quick else "surface_tension.json")
+    try:
+        with open(path) as handle:
+            fluid = json.load(handle)["fits"]["fluid"]
+        error = fluid.get("sigma_sem", fluid.get("sigma_error", 0.0))
+        return fluid["sigma"], error, "surface_tension.json (fluid, %s realisations)" % fluid.get("realisations", 1)
+    except (OSError, KeyError, ValueError):
+        return PAPER["sigma"], 0.0, "the paper's value (no surface_tension.json)"
+
+
+def analyse_one(args, record, sigma):
+    """One realisation's numbers (a flat dict of floats)."""
     n = args.N
     t = np.array(record["t"])
-    x2 = np.array(record["x2"])
-    y2 = np.array(record["y2"])
-    xy = np.array(record["xy"])
     free = np.array(record["released"], bool)
-    tf, qf = t[free], (x2 - y2)[free]
-    print("at release (t = %g): PE/N = %.6f, KE/N = %.5f, wall energy %.3g, <x2> = %.3f, <y2> = %.3f"
-          % (record["release_time"], record["release_potential"] / n, record["release_kinetic"] / n,
-             record["release_wall_energy"], x2[~free][-1], y2[~free][-1]))
-    if "release_angular_momentum" in record:
-        print("angular momentum at release %.3g (rotation rate L/I = %.2e: the axes would turn by %.0f degrees"
-              " over the free run)" % (record["release_angular_momentum"], record["release_rotation_rate"],
-                                       math.degrees(record["release_rotation_rate"] * (tf[-1] - tf[0]))))
-    period_fit, damping, residual, (w, g, coefficients) = fit_damped_cosine(tf, qf)
-    # both quadrupole components, <x^2> - <y^2> and 2<xy>, with one frequency: the two
-    # orientations of the n = 2 mode are degenerate, and the deformation's axes do turn
-    q2 = 2 * xy[free]
-    period_joint, damping_joint, residual_joint, _ = fit_damped_cosine(tf, np.c_[qf, q2])
-    # the fit over the first and the second half of the free run, for its spread
-    half = len(tf) // 2
-    period_first = fit_damped_cosine(tf[:half + half // 2], qf[:half + half // 2])[0]
-    period_last = fit_damped_cosine(tf[half // 2:], qf[half // 2:])[0]
-    r2_mean = float((x2[free] + y2[free]).mean())
-    radius_moment = math.sqrt(2 * r2_mean)             # uniform disc: <r^2> = R^2/2
-    radius_area = record["r0"]                          # pi R^2 = N at number density 1
-    final_x = np.array(record["final_x"])
+    tf = t[free]
+    x2, y2, xy = (np.array(record[k])[free] for k in ("x2", "y2", "xy"))
+    mode = drop_modes.period_2d(tf, x2, y2, xy)
+    old = drop_modes.fit_damped_cosine(tf, x2 - y2)[0]
+    radius = math.sqrt(2 * float((x2 + y2).mean()))       # uniform disc: <r^2> = R^2/2
+    density = n / (math.pi * radius ** 2)                  # m = 1
     p = np.array(record["pressures"])
-    p_mean, p_kin, p_vir = p[:, 1].mean(), p[:, 2].mean(), p[:, 3].mean()
-    # samples 10 time units apart are correlated: standard error from 10 blocks
     blocks = np.array([b.mean() for b in np.array_split(p[:, 1], 10)])
-    p_err = blocks.std(ddof=1) / math.sqrt(len(blocks))
-    rho_centre = float(p[:, 4].mean())
-    sigma_source = "--sigma"
-    sigma = args.sigma
-    if sigma is None:
-        path = os.path.join(args.output, "surface_tension.json")
-        try:
-            with open(path) as handle:
-                sigma = json.load(handle)["fits"]["fluid"]["sigma"]
-            sigma_source = "surface_tension.json (fluid fit)"
-        except (OSError, KeyError, ValueError):
-            sigma, sigma_source = PAPER["sigma"], "the paper's value (no surface_tension.json)"
-    sigma_laplace = p_mean * radius_moment
-    mass_density = 1.0   # m = 1 at number density 1
-
-    def rayleigh_period(s, radius, density=mass_density):
-        return 2 * math.pi * math.sqrt(density * radius ** 3 / (6 * s))
-
-    # turning points and crossings, with smoothing / separation scaled to the expected period
-    expected = rayleigh_period(sigma, radius_moment)
-    extrema, crossings, q_smooth = half_periods(tf, qf, smooth=expected / 12, separation=expected / 4)
-    period_extrema, spread_extrema, halves_extrema = period_statistics([e[0] for e in extrema])
-    period_crossings, spread_crossings, halves_crossings = period_statistics(crossings)
+    pressure, pressure_error = float(p[:, 1].mean()), float(blocks.std(ddof=1) / math.sqrt(len(blocks)))
+    sigma_laplace = pressure * radius
     energy = np.array(record["energies"])
-    drift = (energy[-1, 1] - record["release_energy"]) / n if len(energy) else float("nan")
+    predicted = rayleigh_period_2d(sigma, radius, density)
+    predicted_laplace = rayleigh_period_2d(sigma_laplace, radius, density)
+    return dict(seed=record["seed"], period=mode["period"], damping=mode["damping"], rotation_rate=mode["rate"],
+                period_old_estimator=old, radius=radius, density=density, rho_centre=float(p[:, 4].mean()),
+                pressure=pressure, pressure_error=pressure_error, sigma_laplace=sigma_laplace,
+                predicted=predicted, ratio=mode["period"] / predicted,
+                predicted_laplace=predicted_laplace, ratio_laplace=mode["period"] / predicted_laplace,
+                release_angular_momentum=record["release_angular_momentum"],
+                energy_drift=float((energy[-1, 1] - energy[0, 1]) / n) if len(energy) > 1 else float("nan"),
+                seconds=record["seconds"], cpu_seconds=record["cpu_seconds"])
 
-    print("\nFree oscillation of q = <x^2> - <y^2> over t = %g ... %g (%d samples):" % (tf[0], tf[-1], len(tf)))
-    print("  damped-cosine fit:  period %.0f (first / last two thirds of the run: %.0f / %.0f), amplitude %.1f,"
-          " damping rate %.1e (rms residual %.1f)"
-          % (period_fit, period_first, period_last, math.hypot(coefficients[2], coefficients[3]), damping, residual))
-    print("  turning points:     period %.0f +- %.0f from half-periods %s"
-          % (period_extrema, spread_extrema, ", ".join("%.0f" % h for h in halves_extrema)))
-    print("  mean-level crossings: period %.0f +- %.0f from half-periods %s"
-          % (period_crossings, spread_crossings, ", ".join("%.0f" % h for h in halves_crossings)))
-    print("  joint fit of <x^2> - <y^2> and 2<xy> (one frequency): period %.0f, damping rate %.1e"
-          % (period_joint, damping_joint))
-    print("  2<xy> reaches %.1f against %.1f for |<x^2> - <y^2>| after the first half-period: the axes of the"
-          " deformation turn" % (np.abs(q2).max(), np.abs(qf[tf > tf[0] + 0.5 * period_fit]).max()))
-    print("  energy drift of the free run: %.2e per particle (KE/N at the end %.5f)"
-          % (drift, energy[-1, 2] / n if len(energy) else float("nan")))
-    print("\nDrop radius: sqrt(2 <r^2>) = %.3f (uniform-disc equivalent); sqrt(N/pi) = %.3f; max r = %.3f"
-          % (radius_moment, radius_area, float(np.sqrt(((final_x - final_x.mean(0)) ** 2).sum(1)).max())))
-    print("\nPressure of the %d particles nearest the centre (virial, averaged over %d samples of the free run):"
-          % (args.centre, len(p)))
-    print("  P = %.5f +- %.5f  (kinetic %.5f, virial %.5f); central rho = %.4f"
-          % (p_mean, p_err, p_kin, p_vir, rho_centre))
-    print("  sigma/R with sigma = %.4f from %s: %.5f   ->  Laplace sigma = P R = %.4f +- %.4f"
-          % (sigma, sigma_source, sigma / radius_moment, sigma_laplace, p_err * radius_moment))
-    print("\nRayleigh's period 2 pi sqrt(rho R^3 / (6 sigma)), mass density rho = 1 (number density 1, m = 1)"
-          "\nor the drop's mean, rho = N / (pi R^2):")
-    short = sigma_source.split(" (")[0]
-    mean_density = lambda radius: n / (math.pi * radius ** 2)
-    rows = [("sigma %.4f (%s), R = %.2f, rho = 1" % (sigma, short, radius_moment),
-             rayleigh_period(sigma, radius_moment)),
-            ("sigma %.4f (%s), R = %.2f, rho = N/(pi R^2) = %.3f" % (sigma, short, radius_moment,
-                                                                   mean_density(radius_moment)),
-             rayleigh_period(sigma, radius_moment, mean_density(radius_moment))),
-            ("sigma %.4f (%s), R = sqrt(N/pi) = %.2f, rho = 1" % (sigma, short, radius_area),
-             rayleigh_period(sigma, radius_area)),
-            ("sigma %.4f (Laplace, this run), R = %.2f, rho = 1" % (sigma_laplace, radius_moment),
-             rayleigh_period(sigma_laplace, radius_moment) if sigma_laplace > 0 else float("nan")),
-            ("paper's sigma 0.075, R = 27, rho = 1", rayleigh_period(0.075, 27.0)),
-            ("paper's sigma 0.075, R = 27, rho = 2107/(pi R^2) = %.3f" % (2107 / (math.pi * 27.0 ** 2)),
-             rayleigh_period(0.075, 27.0, 2107 / (math.pi * 27.0 ** 2)))]
-    for label, value in rows:
-        print("  %-70s %6.0f" % (label, value))
-    print("  measured: fit %.0f, joint fit %.0f, turning points %.0f, crossings %.0f"
-          % (period_fit, period_joint, period_extrema, period_crossings))
-    print("  paper: N = 2107, R ~ 27, observed ~1400, predicted ~1260")
-    print("\nrun time %.0f s wall, %.0f s CPU, platform %s" % (record["seconds"], record["cpu_seconds"], record["platform"]))
 
-    # ------------------------------------------------------------- figures
+def summarise(args, rows, sigma, sigma_error, sigma_source):
+    """Means and standard errors over the realisations, printed; returns the summary dict."""
+    summary = dict(realisations=len(rows), sigma_surface=sigma, sigma_surface_error=sigma_error,
+                   sigma_source=sigma_source)
+    for key in ("period", "period_old_estimator", "radius", "density", "pressure", "sigma_laplace",
+                "predicted", "ratio", "ratio_laplace", "rotation_rate", "damping", "energy_drift"):
+        mean, error = drop_modes.mean_and_error([r[key] for r in rows])
+        summary[key], summary[key + "_sem"] = mean, error
+    # ratio = period / predicted with predicted ~ sigma^-1/2: sigma's own error adds
+    # (1/2) d sigma / sigma in quadrature to the spread over the drops
+    relative = 0.5 * sigma_error / sigma if sigma > 0 else 0.0
+    summary["ratio_error"] = math.hypot(summary["ratio_sem"], relative * summary["ratio"])
+    summary["ratio_sigmas_from_1"] = (summary["ratio"] - 1) / summary["ratio_error"] \
+        if summary["ratio_error"] > 0 else float("nan")
+    summary["laplace_sigma_sigmas_from_surface"] = (summary["sigma_laplace"] - sigma) / math.hypot(
+        summary["sigma_laplace_sem"], sigma_error) if len(rows) > 1 else float("nan")
+    print("\n%4s %6s %8s %8s %9s %7s %7s %9s %8s %9s %7s %8s %6s"
+          % ("k", "seed", "period", "old est", "turn/rad", "R", "rho", "P", "sigma_L", "predicted", "ratio",
+             "ratio_L", "wall"))
+    for k, r in enumerate(rows):
+        print("%4d %6d %8.0f %8.0f %9.3f %7.3f %7.4f %9.6f %8.4f %9.0f %7.3f %8.3f %6.0f"
+              % (k, r["seed"], r["period"], r["period_old_estimator"], r["rotation_rate"] * args.free, r["radius"],
+                 r["density"], r["pressure"], r["sigma_laplace"], r["predicted"], r["ratio"], r["ratio_laplace"],
+                 r["seconds"]))
+    pm = lambda key, f="%.4g": (f + " +- " + f) % (summary[key], summary[key + "_sem"])
+    print("\nOver %d realisations (mean +- standard error of the mean):" % len(rows))
+    print("  period (principal axes)  %s   [old <x^2>-<y^2> fit: %s]" % (pm("period", "%.0f"),
+                                                                        pm("period_old_estimator", "%.0f")))
+    print("  radius sqrt(2<r^2>)      %s,  rho = N/(pi R^2) = %s" % (pm("radius", "%.3f"), pm("density", "%.4f")))
+    print("  central pressure         %s,  Laplace sigma = P R = %s" % (pm("pressure", "%.5f"),
+                                                                       pm("sigma_laplace", "%.4f")))
+    print("  sigma (surface energy)   %.4f +- %.4f  from %s" % (sigma, sigma_error, sigma_source))
+    print("  Rayleigh 2 pi sqrt(rho R^3 / (6 sigma)): %s" % pm("predicted", "%.0f"))
+    print("  observed / predicted     %.3f +- %.3f  (%.1f standard errors from 1)"
+          % (summary["ratio"], summary["ratio_error"], summary["ratio_sigmas_from_1"]))
+    print("  ... with the Laplace sigma of the same drops: %s" % pm("ratio_laplace", "%.3f"))
+    print("  paper: N = 2107, R ~ 27, observed ~1400, predicted ~1260 (ratio ~1.11)")
+    return summary
+
+
+def figures(args, records, rows, summary, tag):
     plt = pc.pyplot()
-    fig, axes = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
-    axes[0].plot(t, x2, label="<x$^2$>", color="tab:blue")
-    axes[0].plot(t, y2, label="<y$^2$>", color="tab:red")
-    axes[0].axvline(record["release_time"], color="k", ls=":", lw=1)
-    axes[0].set_ylabel("second moment about the COM")
-    axes[0].legend()
-    axes[0].set_title("N = %d: enclosed (isokinetic, T = %g) until t = %g, then free%s"
-                      % (n, args.temperature, record["release_time"], "  [--quick test run]" if args.quick else ""))
-    s0 = tf - tf[0]
-    model = (coefficients[0] + coefficients[1] * s0
-             + np.exp(-g * s0) * (coefficients[2] * np.cos(w * s0) + coefficients[3] * np.sin(w * s0)))
-    axes[1].plot(t, x2 - y2, color="tab:purple", label="<x$^2$> - <y$^2$>")
-    axes[1].plot(t, 2 * xy, color="0.6", lw=0.8, label="2<xy>")
-    axes[1].plot(tf, model, "k--", lw=1, label="damped-cosine fit: period %.0f" % period_fit)
-    axes[1].plot([e[0] for e in extrema], [e[1] for e in extrema], "ko", ms=4,
-                 label="turning points: period %.0f" % period_extrema)
-    axes[1].axvline(record["release_time"], color="k", ls=":", lw=1)
-    axes[1].set_xlabel("time")
-    axes[1].set_ylabel("<x$^2$> - <y$^2$>")
-    axes[1].legend(fontsize=8)
+    fig, axes = plt.subplots(2, 1, figsize=(9, 7.5))
+    for k, record in enumerate(records):
+        t = np.array(record["t"])
+        free = np.array(record["released"], bool)
+        tf = t[free]
+        x2, y2, xy = (np.array(record[key])[free] for key in ("x2", "y2", "xy"))
+        mode = drop_modes.period_2d(tf, x2, y2, xy)
+        w, g, c = mode["fit"]
+        s0 = tf - tf[0]
+        line, = axes[0].plot(tf, mode["signal"], lw=0.8, label="k = %d: period %.0f" % (k, rows[k]["period"])
+                             if k < 8 else None)
+        axes[0].plot(tf, c[0] + c[1] * s0 + np.exp(-g * s0) * (c[2] * np.cos(w * s0) + c[3] * np.sin(w * s0)),
+                     "--", lw=0.8, color=line.get_color())
+    axes[0].set_xlabel("time")
+    axes[0].set_ylabel("l = 2 amplitude in the principal frame")
+    axes[0].set_title("N = %d, free after t = %g: %d realisations%s" % (args.N, args.equilibrate, len(records),
+                                                                       "  [--quick test run]" if args.quick else ""))
+    axes[0].legend(fontsize=7, ncol=2)
+    k = np.arange(len(rows))
+    axes[1].plot(k, [r["period"] for r in rows], "o", color="tab:blue", label="observed (principal axes)")
+    axes[1].plot(k, [r["period_old_estimator"] for r in rows], "x", color="0.5", label="old <x$^2$>-<y$^2$> fit")
+    axes[1].plot(k, [r["predicted"] for r in rows], "s", mfc="none", color="tab:red",
+                 label="Rayleigh, sigma = %.4f" % summary["sigma_surface"])
+    for key, colour in (("period", "tab:blue"), ("predicted", "tab:red")):
+        axes[1].axhspan(summary[key] - summary[key + "_sem"], summary[key] + summary[key + "_sem"],
+                        color=colour, alpha=0.15)
+    axes[1].axhline(PAPER["period_observed"], color="tab:blue", ls=":", lw=1, label="paper: observed ~1400")
+    axes[1].axhline(PAPER["period_predicted"], color="tab:red", ls=":", lw=1, label="paper: predicted ~1260")
+    axes[1].set_xlabel("realisation")
+    axes[1].set_ylabel("period")
+    axes[1].set_title("observed / predicted = %.3f +- %.3f" % (summary["ratio"], summary["ratio_error"]))
+    axes[1].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(args.output, tag + ".png"), dpi=120)
-
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
-    a, b = record["enclosure"]
-    for ax, (title, x, rho) in zip(axes, (("at release, t = %g" % record["release_time"], np.array(record["release_x"]),
-                                            np.array(record["release_rho"])),
-                                           ("end of the free run, t = %g" % t[-1], final_x, np.array(record["final_rho"])))):
-        sc = ax.scatter(x[:, 0], x[:, 1], c=rho, s=4 if n > 1000 else 12, cmap="viridis", vmin=0.4, vmax=1.1)
-        ax.set_aspect("equal")
-        ax.set_title(title)
-        if ax is axes[0]:
-            th = np.linspace(0, 2 * math.pi, 200)
-            ax.plot(a * np.cos(th), b * np.sin(th), "r-", lw=0.8, label="enclosure")
-            ax.legend(loc="upper right", fontsize=8)
-    fig.colorbar(sc, ax=axes, label="rho")
-    fig.savefig(os.path.join(args.output, tag + "_snapshots.png"), dpi=120)
-    return dict(period_fit=period_fit, period_fit_first=period_first, period_fit_last=period_last,
-                period_joint_fit=period_joint, damping_joint=damping_joint,
-                period_turning_points=period_extrema, period_turning_points_spread=spread_extrema,
-                half_periods_turning_points=halves_extrema, period_crossings=period_crossings,
-                half_periods_crossings=halves_crossings, damping=damping, radius_moment=radius_moment,
-                radius_area=radius_area, pressure=p_mean, pressure_error=p_err, pressure_kinetic=p_kin,
-                pressure_virial=p_vir, rho_centre=rho_centre, sigma=sigma, sigma_source=sigma_source,
-                sigma_laplace=sigma_laplace, predictions={label: value for label, value in rows},
-                energy_drift=drift)
+    first = records[0]
+    if first.get("release_x") and first.get("final_x"):
+        fig, axes = plt.subplots(1, 2, figsize=(11, 5))
+        a, b = first["enclosure"]
+        for ax, (title, x, rho) in zip(axes, (("at release, t = %g" % first["release_time"],
+                                                np.array(first["release_x"]), np.array(first["release_rho"])),
+                                               ("end of the free run, t = %g" % first["t"][-1],
+                                                np.array(first["final_x"]), np.array(first["final_rho"])))):
+            sc = ax.scatter(x[:, 0], x[:, 1], c=rho, s=4 if args.N > 1000 else 12, cmap="viridis", vmin=0.4, vmax=1.1)
+            ax.set_aspect("equal")
+            ax.set_title(title)
+            if ax is axes[0]:
+                th = np.linspace(0, 2 * math.pi, 200)
+                ax.plot(a * np.cos(th), b * np.sin(th), "r-", lw=0.8, label="enclosure")
+                ax.legend(loc="upper right", fontsize=8)
+        fig.colorbar(sc, ax=axes, label="rho")
+        fig.savefig(os.path.join(args.output, tag + "_snapshots.png"), dpi=120)
 
 
 def main():
@@ -418,15 +345,41 @@ def main():
     if args.reanalyse:
         with open(path) as handle:
             saved = json.load(handle)
-        record = saved["record"]
-        for key in ("N", "temperature", "quick"):
+        records = saved["records"]
+        for key in ("N", "temperature", "quick", "equilibrate", "free", "realisations", "seed"):
             setattr(args, key, saved["arguments"][key])
-        print("re-analysing the run saved in %s (N = %d, %s)" % (path, args.N, record["machine"]))
+        print("re-analysing the %d realisations saved in %s (N = %d, %s)"
+              % (len(records), path, args.N, records[0]["machine"]))
+        wall = saved.get("wall_seconds", float("nan"))
     else:
-        record = simulate(args)
-    results = analyse(args, record, tag)
+        platform = pc.choose_platform(args.platform)
+        print("Hoover's 2D drop, N = %d, eps = %g, dt = %g, t = %g enclosed + %g free, %d realisations, platform %s"
+              % (args.N, args.eps, args.dt, args.equilibrate, args.free, args.realisations, platform.getName()))
+        print("machine: %s" % pc.machine_description())
+        r0 = math.sqrt(args.N / math.pi)
+        print("enclosure: ellipse a = %.3f, b = %.3f (a/b = %.4f), k = %g; R0 = sqrt(N/pi) = %.3f"
+              % (args.aspect * r0, r0 / args.aspect, args.aspect ** 2, args.wall, r0))
+        sys.stdout.flush()
+        steps = int(round(args.equilibrate / args.dt)) + int(round(args.free / args.dt))
+        progress = pc.Progress(args.realisations * steps * args.N, "rayleigh")
+        start = time.time()
+        records = []
+        for k in range(args.realisations):
+            records.append(simulate(args, args.seed + k, progress, label="[%d/%d] " % (k + 1, args.realisations)))
+            with open(path, "w") as handle:   # what has finished so far (--reanalyse can use it)
+                json.dump(dict(arguments=vars(args), records=records, wall_seconds=time.time() - start,
+                               partial=True), handle)
+        progress.finish()
+        wall = time.time() - start
+    sigma, sigma_error, sigma_source = surface_tension_from_file(args)
+    rows = [analyse_one(args, record, sigma) for record in records]
+    summary = summarise(args, rows, sigma, sigma_error, sigma_source)
+    summary.update(wall_seconds=wall, platform=records[0]["platform"], machine=records[0]["machine"])
+    print("\nrun time %.0f s wall for %d realisations, platform %s" % (wall, len(records), records[0]["platform"]))
+    figures(args, records, rows, summary, tag)
     with open(path, "w") as handle:
-        json.dump(dict(arguments=vars(args), results=results, record=record), handle)
+        json.dump(dict(arguments=vars(args), summary=summary, realisations=rows, records=records,
+                       wall_seconds=wall), handle)
     print("wrote %s.png, %s_snapshots.png, %s.json in %s" % (tag, tag, tag, args.output))
 
 

@@ -28,9 +28,16 @@ c / sqrt(8 sqrt(3)) is printed too.)
 The time step is checked at the smallest N: the solid minimum and the fluid average at dt
 and dt/2, and energy conservation of plain velocity Verlet from the fluid state at both.
 
-    surface_tension.py                 N = 217, 331, 469, 631 (a few minutes on one core)
-    surface_tension.py --full          all ten sizes, 217 ... 2107
-    surface_tension.py --jobs 4        run the cases in 4 processes
+The fluid runs are repeated for --realisations K independent thermal histories (realisation
+k draws its initial velocities from seed + 1000 k); sigma and the many-body share are fitted
+for each, and the headline is their mean with the standard error of the mean (spread over
+the realisations / sqrt(K)), each realisation's fit in the JSON file.  (The damped solid is
+deterministic and runs once.)
+
+    surface_tension.py                 N = 217, 331, 469, 631, 4 realisations (a few minutes)
+    surface_tension.py --full          all ten sizes, 217 ... 2107, 8 realisations
+    surface_tension.py --jobs 2        run the cases in 2 processes
+    surface_tension.py --quick         a short test run (N = 61, 91, 127, t = 100): NOT the result
 
 Writes examples/output/surface_tension.{png,json}; the JSON's fluid sigma is what
 rayleigh_drop.py compares its drop against.
@@ -46,9 +53,11 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import paper_common as pc  # noqa: E402
+import drop_modes  # noqa: E402
 
 DEFAULT_SIZES = [217, 331, 469, 631]
 FULL_SIZES = [217, 331, 469, 631, 817, 1027, 1261, 1519, 1801, 2107]
+QUICK_SIZES = [61, 91, 127]
 PAPER_SIGMA = 0.075
 PAPER_MANY_BODY_FRACTION = 0.9
 
@@ -56,9 +65,11 @@ PAPER_MANY_BODY_FRACTION = 0.9
 def parse_arguments():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--full", action="store_true", help="all ten sizes 217 ... 2107")
+    parser.add_argument("--full", action="store_true", help="all ten sizes 217 ... 2107, 8 realisations")
+    parser.add_argument("--quick", action="store_true", help="a short test run (N = 61, 91, 127, t = 100): "
+                                                             "NOT the paper's numbers")
     parser.add_argument("--sizes", type=int, nargs="+", help="the particle numbers (1 + 3n(n+1))")
-    parser.add_argument("--time", type=float, default=1000.0, help="length of each run (default 1000)")
+    parser.add_argument("--time", type=float, help="length of each run (default 1000; --quick 100)")
     parser.add_argument("--dt", type=float, default=0.1, help="time step (default 0.1)")
     parser.add_argument("--gamma", type=float, default=0.1, help="damping rate of the solid runs (0.1)")
     parser.add_argument("--temperature", type=float, default=0.01, help="KE/N of the fluid runs (0.01)")
@@ -70,21 +81,34 @@ def parse_arguments():
     parser.add_argument("--platform", default="auto", help="OpenMM platform (default: CPU if it has "
                                                             "the kernel, else Reference)")
     parser.add_argument("--seed", type=int, default=1998)
+    parser.add_argument("--realisations", type=int, help="independent fluid realisations (default 4; --full 8)")
+    parser.add_argument("--threads", type=int, help="CPU platform threads per run (default: OpenMM's "
+                                                     "choice; 1 with --jobs > 1)")
     parser.add_argument("--output", default=pc.OUTPUT_DIR, help="folder for the figure and JSON")
-    return parser.parse_args()
+    args = parser.parse_args()
+    if args.time is None:
+        args.time = 100.0 if args.quick else 1000.0
+    if args.quick and not args.sizes:
+        args.sizes = QUICK_SIZES
+    if args.realisations is None:
+        args.realisations = 8 if args.full else 4
+    if args.realisations < 1:
+        parser.error("--realisations must be at least 1")
+    return args
 
 
 def run_case(case, progress=None):
     """One run: case = dict(N, phase, dt, time, ...).  Returns a dict of results."""
     n, phase, dt = case["N"], case["phase"], case["dt"]
     platform = pc.choose_platform(case["platform"])
-    properties = {"Threads": "1"} if platform.getName() == "CPU" and case["jobs"] > 1 else None
+    threads = case.get("threads") or (1 if case["jobs"] > 1 else None)
+    properties = {"Threads": str(threads)} if platform.getName() == "CPU" and threads else None
     x0 = pc.hexagonal_patch(n)
     model = dict(kernel=case["kernel"], eps=case["eps"])
     if phase == "solid":
         drop = pc.Drop(x0, pc.damped_integrator(dt, case["gamma"]), platform, properties=properties, **model)
     else:
-        v0 = pc.random_velocities(x0, case["temperature"], case["seed"] + n)
+        v0 = pc.random_velocities(x0, case["temperature"], case["seed"] + 1000 * case.get("realisation", 0) + n)
         drop = pc.Drop(x0, pc.isokinetic_integrator(dt, case["temperature"]), platform, velocities=v0,
                        properties=properties, **model)
     steps = int(round(case["time"] / dt))
@@ -119,7 +143,7 @@ def run_case(case, progress=None):
     msd = float((((com(final_x) - com(half["x"])) ** 2).sum(1)).mean())
     rho = drop.densities()
     r = np.sqrt(((final_x - final_x.mean(0)) ** 2).sum(1))
-    result = dict(N=n, phase=phase, dt=dt, time=case["time"], seconds=seconds, cpu_seconds=cpu_seconds,
+    result = dict(N=n, phase=phase, dt=dt, realisation=case.get("realisation", 0), time=case["time"], seconds=seconds, cpu_seconds=cpu_seconds,
                   platform=drop.platform,
                   steps=steps,
                   final=dict(zip(("potential", "pair", "many_body", "kinetic"), (data[-1, 1:] / n).tolist())),
@@ -157,8 +181,9 @@ def nve_check(state, dt, args, platform_name):
     return float(energies.std()), float(energies[-1] - energies[0]), float(kinetic / n)
 
 
-def fit(results, phase, key, quantity):
-    rows = sorted((r for r in results if r["phase"] == phase), key=lambda r: r["N"])
+def fit(results, phase, key, quantity, realisation=0):
+    rows = sorted((r for r in results if r["phase"] == phase and r["realisation"] == realisation),
+                  key=lambda r: r["N"])
     x = np.array([r["N"] ** -0.5 for r in rows])
     y = np.array([r[key][quantity] for r in rows])
     return pc.fit_line(x, y) if len(rows) >= 2 else (float("nan"),) * 4
@@ -171,6 +196,9 @@ def main():
         pc.shells_for(n)
     out = args.output
     os.makedirs(out, exist_ok=True)
+    if args.quick:
+        print("*** --quick: a short TEST run (N = %s, t = %g); its numbers are not the paper's ***"
+              % (", ".join(map(str, sizes)), args.time))
     platform = pc.choose_platform(args.platform)
     print("Hoover's 2D drops: Phi = sum eps*lucy2d(r,1) + sum (rho-1)^2/2, rho = sum lucy2d(r,5)")
     print("eps = %g, kernel %s, dt = %g, t = %g, damping %g (solid), KE/N = %g (fluid), platform %s"
@@ -179,9 +207,11 @@ def main():
     sys.stdout.flush()
 
     base = dict(dt=args.dt, time=args.time, gamma=args.gamma, temperature=args.temperature, eps=args.eps,
-                kernel=args.kernel, sample=args.sample, platform=args.platform, seed=args.seed, jobs=args.jobs)
-    cases = [dict(base, N=n, phase=phase, keep_state=(phase == "fluid" and n == min(sizes)))
-             for n in sizes for phase in ("solid", "fluid")]
+                kernel=args.kernel, sample=args.sample, platform=args.platform, seed=args.seed, jobs=args.jobs,
+                threads=args.threads)
+    cases = [dict(base, N=n, phase="solid") for n in sizes]
+    cases += [dict(base, N=n, phase="fluid", realisation=k, keep_state=(k == 0 and n == min(sizes)))
+              for k in range(args.realisations) for n in sizes]
     if not args.no_dt_check:
         cases += [dict(base, N=min(sizes), phase=phase, dt=args.dt / 2, check=True) for phase in ("solid", "fluid")]
     total = sum(c["N"] * c["time"] / c["dt"] for c in cases)
@@ -226,19 +256,36 @@ def main():
     summary = {}
     print("\nFits E/N = e0 + c/sqrt(N); sigma = c / (2 sqrt(pi)) for a disc at number density 1:")
     for phase, key in (("solid", "final"), ("fluid", "mean")):
-        e0, c, de0, dc = fit(main_results, phase, key, "potential")
-        _, c_pair, _, dc_pair = fit(main_results, phase, key, "pair")
-        _, c_mb, _, dc_mb = fit(main_results, phase, key, "many_body")
-        sigma = pc.surface_tension_from_slope(c)
-        sigma_err = pc.surface_tension_from_slope(dc)
-        fraction = c_mb / c
-        summary[phase] = dict(e0=e0, c=c, e0_error=de0, c_error=dc, sigma=sigma, sigma_error=sigma_err,
-                              sigma_hexagon=c / math.sqrt(8 * math.sqrt(3)), c_pair=c_pair, c_many_body=c_mb,
-                              many_body_fraction=fraction)
-        print("  %-5s e0 = %.6f +- %.1e   c = %.5f +- %.1e   sigma = %.4f +- %.4f   (hexagon: %.4f)"
-              % (phase, e0, de0, c, dc, sigma, sigma_err, c / math.sqrt(8 * math.sqrt(3))))
-        print("        pair slope %.5f, many-body slope %.5f: %.0f%% of the surface energy is many-body"
-              % (c_pair, c_mb, 100 * fraction))
+        per_realisation = []
+        for k in range(args.realisations if phase == "fluid" else 1):
+            e0, c, de0, dc = fit(main_results, phase, key, "potential", k)
+            _, c_pair, _, dc_pair = fit(main_results, phase, key, "pair", k)
+            _, c_mb, _, dc_mb = fit(main_results, phase, key, "many_body", k)
+            sigma = pc.surface_tension_from_slope(c)
+            sigma_err = pc.surface_tension_from_slope(dc)
+            fraction = c_mb / c
+            per_realisation.append(dict(
+                realisation=k, e0=e0, c=c, e0_error=de0, c_error=dc, sigma=sigma, sigma_error=sigma_err,
+                sigma_hexagon=c / math.sqrt(8 * math.sqrt(3)), c_pair=c_pair, c_many_body=c_mb,
+                many_body_fraction=fraction))
+            print("  %-5s%s e0 = %.6f +- %.1e   c = %.5f +- %.1e   sigma = %.4f +- %.4f (fit)   (hexagon: %.4f)"
+                  % (phase, " k=%d" % k if phase == "fluid" else "", e0, de0, c, dc, sigma, sigma_err,
+                     c / math.sqrt(8 * math.sqrt(3))))
+            print("        pair slope %.5f, many-body slope %.5f: %.0f%% of the surface energy is many-body"
+                  % (c_pair, c_mb, 100 * fraction))
+        summary[phase] = dict(per_realisation[0])
+        if phase == "fluid":
+            # the headline: mean and standard error of the mean over the realisations
+            for name in ("sigma", "e0", "c", "many_body_fraction", "sigma_hexagon"):
+                mean, sem = drop_modes.mean_and_error([r[name] for r in per_realisation])
+                summary[phase][name], summary[phase][name + "_sem"] = mean, sem
+            summary[phase].update(realisations=len(per_realisation), per_realisation=per_realisation,
+                                  sigma_fit_error_mean=float(np.mean([r["sigma_error"] for r in per_realisation])))
+            s = summary[phase]
+            print("  fluid over %d realisations: sigma = %.4f +- %.4f (standard error of the mean; the fits' own"
+                  " errors average %.4f), many-body share %.1f%% +- %.1f%%"
+                  % (s["realisations"], s["sigma"], s["sigma_sem"], s["sigma_fit_error_mean"],
+                     100 * s["many_body_fraction"], 100 * s["many_body_fraction_sem"]))
     # The crystal's bulk energy can be computed: the minimum over the spacing of the infinite
     # triangular lattice's energy per particle (lattice sums).  With e0 fixed to it,
     # c_N = (E/N - e0) sqrt(N) for each N shows how far the two-parameter fit is from large N.
@@ -254,7 +301,8 @@ def main():
           "every energy term is >= 0)" % summary["solid"]["sigma_fixed_e0_largest_N"])
     if len(sizes) >= 5:   # a corner / curvature term: E/N = e0 + c/sqrt(N) + d/N
         for phase, key in (("solid", "final"), ("fluid", "mean")):
-            rows = sorted((r for r in main_results if r["phase"] == phase), key=lambda r: r["N"])
+            rows = sorted((r for r in main_results if r["phase"] == phase and r["realisation"] == 0),
+                          key=lambda r: r["N"])
             nn = np.array([r["N"] for r in rows], float)
             design = np.stack([np.ones_like(nn), nn ** -0.5, 1 / nn], 1)
             coefficients = np.linalg.lstsq(design, np.array([r[key]["potential"] for r in rows]), rcond=None)[0]
@@ -270,7 +318,7 @@ def main():
     if not args.no_dt_check:
         n0 = min(sizes)
         get = lambda phase, dt: next(r for r in results if r["N"] == n0 and r["phase"] == phase
-                                     and abs(r["dt"] - dt) < 1e-12)
+                                     and r["realisation"] == 0 and abs(r["dt"] - dt) < 1e-12)
         s1, s2 = get("solid", args.dt), get("solid", args.dt / 2)
         f1, f2 = get("fluid", args.dt), get("fluid", args.dt / 2)
         sys.stderr.write("energy-conservation check (velocity Verlet, 100 time units, N = %d) ...\n" % n0)
@@ -303,8 +351,9 @@ def main():
         colour, marker = styles[phase]
         s = summary[phase]
         xx = np.linspace(0, x.max() * 1.05, 50)
-        axes[0].plot(x, [r[key]["potential"] for r in rows], marker, color=colour,
-                     label="%s: sigma = %.4f" % (phase, s["sigma"]))
+        axes[0].plot(x, [r[key]["potential"] for r in rows], marker, color=colour, mfc="none" if phase == "fluid" else None,
+                     label=("fluid, %d realisations: sigma = %.4f +- %.4f" % (s["realisations"], s["sigma"], s["sigma_sem"]))
+                     if phase == "fluid" else "%s: sigma = %.4f" % (phase, s["sigma"]))
         axes[0].plot(xx, s["e0"] + s["c"] * xx, "-", color=colour, lw=0.8)
         axes[1].plot(x, [r[key]["many_body"] for r in rows], marker, color=colour, label=phase + " many-body")
         axes[1].plot(x, [r[key]["pair"] for r in rows], marker, color=colour, mfc="none", label=phase + " pair")
@@ -317,18 +366,19 @@ def main():
     axes[1].set_title("many-body and pair parts")
     axes[1].legend(fontsize=8)
     fig.tight_layout()
-    figure = os.path.join(out, "surface_tension.png")
+    tag = "surface_tension_quick" if args.quick else "surface_tension"
+    figure = os.path.join(out, tag + ".png")
     fig.savefig(figure, dpi=120)
     for r in results:
         r.pop("positions", None)
         r.pop("velocities", None)
-    with open(os.path.join(out, "surface_tension.json"), "w") as handle:
+    with open(os.path.join(out, tag + ".json"), "w") as handle:
         json.dump(dict(arguments=vars(args), sizes=sizes, results=results, fits=summary, dt_check=dt_check,
                        wall_seconds=wall, machine=pc.machine_description(), platform=platform.getName()),
                   handle, indent=1)
     cpu = sum(r["cpu_seconds"] for r in results)
-    print("\nwall time %.0f s (%d processes), CPU time of the runs %.0f s; wrote %s and surface_tension.json"
-          % (wall, args.jobs, cpu, figure))
+    print("\nwall time %.0f s (%d processes), CPU time of the runs %.0f s; wrote %s and %s.json"
+          % (wall, args.jobs, cpu, figure, tag))
 
 
 def crystal_energy(kernel, eps):

@@ -95,25 +95,56 @@ def rotation_about(axis, angle):
     return numpy.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
 
 
-def test_3d_amplitude_is_rotation_invariant_and_gives_the_period():
-    rng = numpy.random.default_rng(3)
-    t = numpy.arange(0.0, 3000.0, 5.0)
-    period = 600.0
+def oscillating_spheroid(turn_rate, noise=0.0, seed=3, period=600.0, span=3000.0, dt=5.0):
+    """Moment tensors of a drop oscillating prolate <-> oblate about an axis that starts in a
+    random direction and turns at turn_rate (rad per time unit), plus noise in all shapes."""
+    rng = numpy.random.default_rng(seed)
+    t = numpy.arange(0.0, span, dt)
     a = 3.0 * numpy.exp(-1e-4 * t) * numpy.cos(2 * math.pi * t / period)
     base = random_rotation(rng)
     tensors = []
     for k, value in enumerate(a):
-        turn = base @ rotation_about([1.0, 2.0, 0.5], 4e-4 * t[k])   # the axis turns ~70 degrees
+        turn = base @ rotation_about([1.0, 2.0, 0.5], turn_rate * t[k])
         body = numpy.diag([2 * value, -value, -value]) + 50.0 * numpy.eye(3)
+        if noise:
+            e = noise * rng.normal(size=(3, 3))
+            body = body + 0.5 * (e + e.T)
         tensors.append(turn @ body @ turn.T)
-    tensors = numpy.array(tensors)
-    s = drop_modes.signed_amplitude_3d(tensors)
-    numpy.testing.assert_allclose(s, a, atol=1e-9)
-    result = drop_modes.period_3d(t, tensors)
-    assert result["period"] == pytest.approx(period, rel=0.003)
-    # the old estimator, the zz component in the lab frame, sees the turning axis too
+    return t, a, numpy.array(tensors)
+
+
+def test_3d_amplitude_is_rotation_invariant_and_gives_the_period():
+    t, a, tensors = oscillating_spheroid(4e-4)        # the axis turns ~70 degrees over the run
+    numpy.testing.assert_allclose(drop_modes.signed_amplitude_3d(tensors), a, atol=1e-9)
+    window = 750.0                                    # follows the turning axis
+    s, _ = drop_modes.mode_amplitude_3d(t, tensors, window)
+    assert numpy.corrcoef(s, a)[0, 1] > 0.99
+    # a fixed rotation of the whole history changes nothing
+    turn = random_rotation(numpy.random.default_rng(11))
+    s_turned, _ = drop_modes.mode_amplitude_3d(t, numpy.einsum("ij,tjk,lk->til", turn, tensors, turn), window)
+    numpy.testing.assert_allclose(s_turned, s, atol=1e-9)
+    assert drop_modes.period_3d(t, tensors, window)["period"] == pytest.approx(600.0, rel=0.005)
+    # the old estimator, the zz component in the lab frame, loses the turning mode
     old = drop_modes.fit_damped_cosine(t, tensors[:, 2, 2] - numpy.trace(tensors, axis1=1, axis2=2) / 3)
-    assert old[0] != pytest.approx(period, rel=0.003) or abs(old[3][2][2]) < 0.9 * 2 * 3.0
+    assert not (old[0] == pytest.approx(600.0, rel=0.005) and abs(complex(*old[3][2][2:])) > 0.9 * 2 * 3.0)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_3d_noisy_non_axisymmetric_drop(seed):
+    """Noise of a sixth of the amplitude in every component (non-axisymmetric too): the det
+    estimator's sign flips near a = 0, the tracked mode does not care."""
+    t, a, tensors = oscillating_spheroid(0.0, noise=0.5, seed=seed)     # axes at rest: one shape
+    result = drop_modes.period_3d(t, tensors)
+    assert result["period"] == pytest.approx(600.0, rel=0.02)
+    assert numpy.corrcoef(result["signal"], a)[0, 1] > 0.95
+
+
+def test_3d_fixed_axes_any_orientation():
+    """A drop released without angular momentum: its axes stay put, in whatever direction."""
+    for seed in (4, 5, 6):
+        t, a, tensors = oscillating_spheroid(0.0, seed=seed)
+        s, _ = drop_modes.mode_amplitude_3d(t, tensors)
+        numpy.testing.assert_allclose(s, math.sqrt(6.0) * a, atol=1e-9)   # |diag(2,-1,-1)| = sqrt 6
 
 
 def test_traceless_moments_of_points():
@@ -141,3 +172,5 @@ def test_bad_input_is_named():
         drop_modes.fit_damped_cosine(numpy.arange(20.0), numpy.full(20, numpy.nan))
     with pytest.raises(ValueError, match="3x3"):
         drop_modes.signed_amplitude_3d(numpy.zeros((5, 2, 2)))
+    with pytest.raises(ValueError, match="non-finite"):
+        drop_modes.mode_amplitude_3d(numpy.arange(5.0), numpy.full((5, 3, 3), numpy.nan))
