@@ -37,7 +37,7 @@ The headline numbers are means over the realisations with the standard error of 
 (their spread / sqrt(K)); each realisation's numbers are in the JSON file.
 
     rayleigh_drop.py                  4 realisations of the paper's experiment (N = 2107,
-                                      t = 1000 + 4000; ~2 min each on the CPU kernel, 2 cores)
+                                      t = 500 + 3000; ~2.5 CPU-minutes each on the CPU kernel)
     rayleigh_drop.py --full           16 realisations, t = 1000 + 6000
     rayleigh_drop.py --quick          a short test run (N = 217, t = 50 + 500): NOT the paper's numbers
     rayleigh_drop.py --reanalyse      redo analysis and figures from the saved JSON (no simulation)
@@ -68,8 +68,8 @@ def parse_arguments():
     parser.add_argument("--realisations", type=int, help="independent realisations (default 4; --full 16)")
     parser.add_argument("--threads", type=int, help="CPU platform threads (default: OpenMM's choice)")
     parser.add_argument("--N", type=int, help="particles (1 + 3n(n+1); default 2107)")
-    parser.add_argument("--equilibrate", type=float, help="isokinetic time in the enclosure (default 1000)")
-    parser.add_argument("--free", type=float, help="free time after release (default 4000)")
+    parser.add_argument("--equilibrate", type=float, help="isokinetic time in the enclosure (default 500; --full 1000)")
+    parser.add_argument("--free", type=float, help="free time after release (default 3000; --full 6000)")
     parser.add_argument("--dt", type=float, default=0.1, help="time step (default 0.1, see surface_tension.py)")
     parser.add_argument("--temperature", type=float, default=0.01, help="KE/N while enclosed (0.01)")
     parser.add_argument("--aspect", type=float, default=1.1, help="a/R0 = R0/b (default 1.1: width:height 1.21)")
@@ -83,13 +83,15 @@ def parse_arguments():
     parser.add_argument("--output", default=pc.OUTPUT_DIR)
     parser.add_argument("--reanalyse", action="store_true",
                         help="redo the analysis and figures of the run saved in the output folder's JSON")
+    parser.add_argument("--merge", nargs="+", default=[], metavar="JSON",
+                        help="with --reanalyse: add the realisations saved in these JSON files (other seeds)")
     args = parser.parse_args()
     if args.N is None:
         args.N = 217 if args.quick else 2107
     if args.equilibrate is None:
-        args.equilibrate = 50.0 if args.quick else 1000.0
+        args.equilibrate = 50.0 if args.quick else (1000.0 if args.full else 500.0)
     if args.free is None:
-        args.free = 500.0 if args.quick else (6000.0 if args.full else 4000.0)
+        args.free = 500.0 if args.quick else (6000.0 if args.full else 3000.0)
     if args.realisations is None:
         args.realisations = 16 if args.full else 4
     if args.realisations < 1:
@@ -346,11 +348,24 @@ def main():
         with open(path) as handle:
             saved = json.load(handle)
         records = saved["records"]
+        for other in args.merge:
+            with open(other) as handle:
+                more = json.load(handle)
+            seeds = {r["seed"] if "seed" in r else r["drop"]["seed"] for r in records}
+            for record in more["records"]:
+                seed = record["seed"] if "seed" in record else record["drop"]["seed"]
+                if seed in seeds:
+                    sys.exit("--merge: seed %d of %s is already in the set (not independent)" % (seed, other))
+                records.append(record)
+                seeds.add(seed)
         for key in ("N", "temperature", "quick", "equilibrate", "free", "realisations", "seed"):
             setattr(args, key, saved["arguments"][key])
         print("re-analysing the %d realisations saved in %s (N = %d, %s)"
               % (len(records), path, args.N, records[0]["machine"]))
         wall = saved.get("wall_seconds", float("nan"))
+        for other in args.merge:   # runs merged in: their wall times add (they may have overlapped)
+            with open(other) as handle:
+                wall += json.load(handle).get("wall_seconds", float("nan"))
     else:
         platform = pc.choose_platform(args.platform)
         print("Hoover's 2D drop, N = %d, eps = %g, dt = %g, t = %g enclosed + %g free, %d realisations, platform %s"

@@ -18,8 +18,9 @@ Each realisation (its own seed for the initial velocities) does two things:
   2. the drop: N_drop particles equilibrated (isokinetic) in the prolate spheroidal wall
      wall_k max(0, (x^2 + y^2)/b^2 + z^2/a^2 - 1)^2, a = s R0, b = R0/sqrt(s) (the drop's own
      volume), then released: wall off, total momentum and angular momentum removed, plain
-     velocity Verlet.  The l = 2 amplitude s(t) = cbrt(det(Q)/2) of the traceless second-moment
-     tensor Q (drop_modes.period_3d: independent of the drop's orientation) gives the period,
+     velocity Verlet.  The l = 2 amplitude s(t), the traceless second-moment tensor Q(t)
+     projected on the mode's shape (its principal component over the free run;
+     drop_modes.period_3d: independent of the drop's orientation), gives the period,
      compared with Rayleigh's 3D result
 
          omega^2 = l (l - 1) (l + 2) sigma / (rho R^3) = 8 sigma / (rho R^3),
@@ -77,6 +78,8 @@ def parse_arguments():
     parser.add_argument("--seed", type=int, default=3, help="realisation k uses seed + k (default 3)")
     parser.add_argument("--output", default=pc.OUTPUT_DIR)
     parser.add_argument("--reanalyse", action="store_true", help="redo analysis and figures from the JSON")
+    parser.add_argument("--merge", nargs="+", default=[], metavar="JSON",
+                        help="with --reanalyse: add the realisations saved in these JSON files (other seeds)")
     args = parser.parse_args()
     if args.N is None:
         args.N = 400 if args.quick else (16000 if args.full else 2000)
@@ -288,7 +291,7 @@ def analyse(args, records):
     pm = lambda key, f: (f + " +- " + f) % (summary[key], summary[key + "_sem"])
     print("\nOver %d realisations (mean +- standard error of the mean):" % len(rows))
     print("  sigma (3D, E/N = e0 + c N^-1/3)  %s" % pm("sigma", "%.5f"))
-    print("  period (l = 2, rotation invariant) %s   [old: Q_zz fit %s]" % (pm("period", "%.1f"),
+    print("  period (l = 2, rotation invariant) %s   [old: lab-frame Q_zz fit %s]" % (pm("period", "%.1f"),
                                                                          pm("period_old_estimator", "%.1f")))
     print("  R = sqrt(5<r^2>/3)  %s,  rho = N/(4/3 pi R^3)  %s" % (pm("radius", "%.3f"), pm("density", "%.4f")))
     print("  Rayleigh 3D 2 pi sqrt(rho R^3 / (8 sigma))  %s" % pm("predicted", "%.1f"))
@@ -317,7 +320,7 @@ def figure(args, records, rows, summary, path):
     axes[0].set_ylabel("<PE/N> (fluid)")
     axes[0].set_title("3D surface energy: sigma = %.4f +- %.4f" % (summary["sigma"], summary["sigma_sem"]))
     axes[1].set_xlabel("time since release")
-    axes[1].set_ylabel("cbrt(det Q / 2)")
+    axes[1].set_ylabel("l = 2 amplitude (projection on the mode's shape)")
     axes[1].set_title("N = %d drop, l = 2 amplitude%s" % (args.N, "  [--quick]" if args.quick else ""))
     axes[1].legend(fontsize=7)
     k = np.arange(len(rows))
@@ -342,9 +345,22 @@ def main():
         with open(path) as handle:
             saved = json.load(handle)
         records = saved["records"]
+        for other in args.merge:
+            with open(other) as handle:
+                more = json.load(handle)
+            seeds = {r["seed"] if "seed" in r else r["drop"]["seed"] for r in records}
+            for record in more["records"]:
+                seed = record["seed"] if "seed" in record else record["drop"]["seed"]
+                if seed in seeds:
+                    sys.exit("--merge: seed %d of %s is already in the set (not independent)" % (seed, other))
+                records.append(record)
+                seeds.add(seed)
         for key in ("N", "sizes", "quick", "free", "temperature", "h"):
             setattr(args, key, saved["arguments"][key])
         wall, platform_name = saved.get("wall_seconds", float("nan")), saved.get("platform", "?")
+        for other in args.merge:   # runs merged in: their wall times add (they may have overlapped)
+            with open(other) as handle:
+                wall += json.load(handle).get("wall_seconds", float("nan"))
     else:
         platform = pc.choose_platform(args.platform)
         platform_name = platform.getName()
