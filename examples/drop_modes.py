@@ -121,16 +121,29 @@ def principal_frame_amplitude(t, q, smooth=None):
     return s, theta, float(rate)
 
 
-def period_2d(t, x2, y2, xy, smooth=None):
+def period_2d(t, x2, y2, xy, rate=None):
     """Period of the 2D l = 2 mode from the second moments, independent of the orientation.
 
-    Returns a dict: period, damping, rate (the
-    axes' mean rate of turn, rad per time unit), signal s(t), theta(t), fit (w, g, coefficients),
-    residual rms."""
+    Q is taken into the frame turning at `rate` (rad per time unit): for a drop, its rigid
+    rotation L / I (0 once the angular momentum is removed), known from the velocities; None
+    estimates it from Q^2's spectrum (principal_frame_amplitude; right for a standing wave,
+    whose axes turn with the matter).  In that frame both components of Q, the real one
+    (along the axes) and the imaginary one (at 45 degrees), are fitted with one frequency and
+    damping, each with its own amplitude and phase: a standing wave in any orientation and a
+    travelling one (axes turning at w/2 while |Q| stays constant, which the real part alone
+    would miss) give the same w.  Returns a dict: period, damping, rate, signal (the real
+    part), signals (T, 2), theta(t), fit (w, g, coefficients), residual rms."""
     t = np.asarray(t, float)
-    s, theta, rate = principal_frame_amplitude(t, quadrupole_2d(x2, y2, xy), smooth)
-    period, damping, residual, fit = fit_damped_cosine(t, s)
-    return dict(period=period, damping=damping, rate=rate, signal=s, theta=theta, fit=fit, residual=residual)
+    q = quadrupole_2d(x2, y2, xy)
+    if rate is None:
+        _, theta, rate = principal_frame_amplitude(t, q)
+    else:
+        theta = rate * (t - t[0])
+    framed = q * np.exp(-2j * theta)
+    signals = np.stack([framed.real, framed.imag], 1)
+    period, damping, residual, fit = fit_damped_cosine(t, signals)
+    return dict(period=period, damping=damping, rate=float(rate), signal=signals[:, 0], signals=signals,
+                theta=theta, fit=fit, residual=residual)
 
 
 def traceless_moments(positions, masses=None):
@@ -162,7 +175,7 @@ def _tensors(tensors):
     return tensors
 
 
-def mode_amplitude_3d(t, tensors, window=None):
+def mode_amplitude_3d(t, tensors, window=None, release=False):
     """Amplitude of the dominant l = 2 mode of a 3D drop, followed continuously.
 
     The traceless second-moment tensor Q(t) is a vector q(t) in the 5-dimensional space of
@@ -174,7 +187,10 @@ def mode_amplitude_3d(t, tensors, window=None):
     window of rms width `window` (a period or more: shorter windows lock onto the thermal
     shapes near the mode's zeros) follows axes that turn slowly.  Rotating the drop rotates
     U and q together, so s does not depend on the orientation; noise in the other four
-    shapes is projected out (unlike signed_amplitude_3d).  Returns (s, U), U of shape (T, 6)."""
+    shapes is projected out (unlike signed_amplitude_3d).  With release=True, U is the shape
+    at t[0] itself (the deformation the drop was released from, in whatever orientation): the
+    principal component can lock onto a thermal l = 2 shape once the released one has decayed.
+    Returns (s, U), U of shape (T, 6)."""
     t = np.asarray(t, float)
     tensors = _tensors(tensors)
     if len(t) != len(tensors) or len(t) < 3:
@@ -183,6 +199,9 @@ def mode_amplitude_3d(t, tensors, window=None):
     r2 = math.sqrt(2.0)
     q = np.stack([traceless[:, 0, 0], traceless[:, 1, 1], traceless[:, 2, 2], r2 * traceless[:, 0, 1],
                   r2 * traceless[:, 0, 2], r2 * traceless[:, 1, 2]], 1)
+    if release:
+        u = q[0] / np.linalg.norm(q[0])
+        return q @ u, np.tile(u, (len(t), 1))
     outer = q[:, :, None] * q[:, None, :]
     if window is None:
         values, vectors = np.linalg.eigh(outer.sum(0))
@@ -207,9 +226,9 @@ def mode_amplitude_3d(t, tensors, window=None):
     return amplitude, shapes
 
 
-def period_3d(t, tensors, window=None):
+def period_3d(t, tensors, window=None, release=False):
     """Period of the 3D l = 2 mode from the second-moment tensors (mode_amplitude_3d)."""
-    s, shapes = mode_amplitude_3d(t, tensors, window)
+    s, shapes = mode_amplitude_3d(t, tensors, window, release)
     period, damping, residual, fit = fit_damped_cosine(t, s)
     return dict(period=period, damping=damping, signal=s, shapes=shapes, fit=fit, residual=residual)
 

@@ -23,9 +23,11 @@ Each realisation (its own seed for the initial velocities):
      velocities, and the integrator switched (CompoundIntegrator) to plain velocity Verlet;
      it runs freely for --free time units;
   4. records the second moments <x^2>, <y^2>, <xy> about the centre of mass and measures the
-     period of the l = 2 mode with drop_modes.period_2d (principal axes followed in a turning
-     frame: independent of the drop's orientation); the old estimator (a damped cosine fitted
-     to <x^2> - <y^2>) is printed beside it;
+     period of the l = 2 mode with drop_modes.period_2d: both components of
+     Q = <x^2> - <y^2> + 2i<xy>, in the frame of the drop's matter (not turning: no angular
+     momentum), fitted with one frequency, which makes it independent of the drop's
+     orientation and of whether the mode stands or travels; the old estimator (a damped
+     cosine fitted to <x^2> - <y^2> alone) is printed beside it;
   5. measures the pressure near the centre from the per-particle virials (getParticleVirials):
      for the ~100 particles S nearest the centre of mass,
          P = sum_{i in S} (KE_i + (W_i,xx + W_i,yy)/2) / sum_{i in S} (1/rho_i);
@@ -220,7 +222,10 @@ def analyse_one(args, record, sigma):
     free = np.array(record["released"], bool)
     tf = t[free]
     x2, y2, xy = (np.array(record[k])[free] for k in ("x2", "y2", "xy"))
-    mode = drop_modes.period_2d(tf, x2, y2, xy)
+    # the drop's angular momentum is removed at release and Verlet conserves it: its matter
+    # does not turn (rate 0); the axes may still appear to turn (a travelling part of the mode)
+    mode = drop_modes.period_2d(tf, x2, y2, xy, rate=0.0)
+    apparent_turn = drop_modes.principal_frame_amplitude(tf, drop_modes.quadrupole_2d(x2, y2, xy))[2]
     old = drop_modes.fit_damped_cosine(tf, x2 - y2)[0]
     radius = math.sqrt(2 * float((x2 + y2).mean()))       # uniform disc: <r^2> = R^2/2
     density = n / (math.pi * radius ** 2)                  # m = 1
@@ -231,7 +236,7 @@ def analyse_one(args, record, sigma):
     energy = np.array(record["energies"])
     predicted = rayleigh_period_2d(sigma, radius, density)
     predicted_laplace = rayleigh_period_2d(sigma_laplace, radius, density)
-    return dict(seed=record["seed"], period=mode["period"], damping=mode["damping"], rotation_rate=mode["rate"],
+    return dict(seed=record["seed"], period=mode["period"], damping=mode["damping"], rotation_rate=apparent_turn,
                 period_old_estimator=old, radius=radius, density=density, rho_centre=float(p[:, 4].mean()),
                 pressure=pressure, pressure_error=pressure_error, sigma_laplace=sigma_laplace,
                 predicted=predicted, ratio=mode["period"] / predicted,
@@ -258,7 +263,7 @@ def summarise(args, rows, sigma, sigma_error, sigma_source):
     summary["laplace_sigma_sigmas_from_surface"] = (summary["sigma_laplace"] - sigma) / math.hypot(
         summary["sigma_laplace_sem"], sigma_error) if len(rows) > 1 else float("nan")
     print("\n%4s %6s %8s %8s %9s %7s %7s %9s %8s %9s %7s %8s %6s"
-          % ("k", "seed", "period", "old est", "turn/rad", "R", "rho", "P", "sigma_L", "predicted", "ratio",
+          % ("k", "seed", "period", "old est", "axes turn", "R", "rho", "P", "sigma_L", "predicted", "ratio",
              "ratio_L", "wall"))
     for k, r in enumerate(rows):
         print("%4d %6d %8.0f %8.0f %9.3f %7.3f %7.4f %9.6f %8.4f %9.0f %7.3f %8.3f %6.0f"
@@ -267,7 +272,7 @@ def summarise(args, rows, sigma, sigma_error, sigma_source):
                  r["seconds"]))
     pm = lambda key, f="%.4g": (f + " +- " + f) % (summary[key], summary[key + "_sem"])
     print("\nOver %d realisations (mean +- standard error of the mean):" % len(rows))
-    print("  period (principal axes)  %s   [old <x^2>-<y^2> fit: %s]" % (pm("period", "%.0f"),
+    print("  period (both components of Q)  %s   [old <x^2>-<y^2> fit: %s]" % (pm("period", "%.0f"),
                                                                         pm("period_old_estimator", "%.0f")))
     print("  radius sqrt(2<r^2>)      %s,  rho = N/(pi R^2) = %s" % (pm("radius", "%.3f"), pm("density", "%.4f")))
     print("  central pressure         %s,  Laplace sigma = P R = %s" % (pm("pressure", "%.5f"),
@@ -289,20 +294,21 @@ def figures(args, records, rows, summary, tag):
         free = np.array(record["released"], bool)
         tf = t[free]
         x2, y2, xy = (np.array(record[key])[free] for key in ("x2", "y2", "xy"))
-        mode = drop_modes.period_2d(tf, x2, y2, xy)
+        mode = drop_modes.period_2d(tf, x2, y2, xy, rate=0.0)
         w, g, c = mode["fit"]
+        c = c[:, 0]
         s0 = tf - tf[0]
         line, = axes[0].plot(tf, mode["signal"], lw=0.8, label="k = %d: period %.0f" % (k, rows[k]["period"])
                              if k < 8 else None)
         axes[0].plot(tf, c[0] + c[1] * s0 + np.exp(-g * s0) * (c[2] * np.cos(w * s0) + c[3] * np.sin(w * s0)),
                      "--", lw=0.8, color=line.get_color())
     axes[0].set_xlabel("time")
-    axes[0].set_ylabel("l = 2 amplitude in the principal frame")
+    axes[0].set_ylabel("<x$^2$> - <y$^2$> (axes of the release) and fit")
     axes[0].set_title("N = %d, free after t = %g: %d realisations%s" % (args.N, args.equilibrate, len(records),
                                                                        "  [--quick test run]" if args.quick else ""))
     axes[0].legend(fontsize=7, ncol=2)
     k = np.arange(len(rows))
-    axes[1].plot(k, [r["period"] for r in rows], "o", color="tab:blue", label="observed (principal axes)")
+    axes[1].plot(k, [r["period"] for r in rows], "o", color="tab:blue", label="observed (both quadrupole components)")
     axes[1].plot(k, [r["period_old_estimator"] for r in rows], "x", color="0.5", label="old <x$^2$>-<y$^2$> fit")
     axes[1].plot(k, [r["predicted"] for r in rows], "s", mfc="none", color="tab:red",
                  label="Rayleigh, sigma = %.4f" % summary["sigma_surface"])

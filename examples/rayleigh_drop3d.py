@@ -19,8 +19,8 @@ Each realisation (its own seed for the initial velocities) does two things:
      wall_k max(0, (x^2 + y^2)/b^2 + z^2/a^2 - 1)^2, a = s R0, b = R0/sqrt(s) (the drop's own
      volume), then released: wall off, total momentum and angular momentum removed, plain
      velocity Verlet.  The l = 2 amplitude s(t), the traceless second-moment tensor Q(t)
-     projected on the mode's shape (its principal component over the free run;
-     drop_modes.period_3d: independent of the drop's orientation), gives the period,
+     projected on the shape at release (drop_modes.period_3d(..., release=True): independent
+     of the drop's orientation), gives the period,
      compared with Rayleigh's 3D result
 
          omega^2 = l (l - 1) (l + 2) sigma / (rho R^3) = 8 sigma / (rho R^3),
@@ -263,7 +263,8 @@ def analyse(args, records):
         sigma = surface_tension_3d(c)
         d = record["drop"]
         tensors = np.array(d["tensors"])
-        mode = drop_modes.period_3d(np.array(d["t"]), tensors)
+        mode = drop_modes.period_3d(np.array(d["t"]), tensors, release=True)
+        pca = drop_modes.period_3d(np.array(d["t"]), tensors)["period"]
         old = drop_modes.fit_damped_cosine(np.array(d["t"]), tensors[:, 2, 2])[0]
         # uniform ball: <r^2> = 3 R^2 / 5 (<r^2> averaged over the free run)
         radius = math.sqrt(5.0 * d["r2"] / 3.0)
@@ -271,13 +272,13 @@ def analyse(args, records):
         predicted = 2 * math.pi * math.sqrt(density * radius ** 3 / (8 * sigma)) if sigma > 0 else float("nan")
         energy = np.array(d["energies"])
         rows.append(dict(seed=d["seed"], e0=e0, c=c, c_error=dc, sigma=sigma, sigma_fit_error=surface_tension_3d(dc),
-                         period=mode["period"], period_old_estimator=old, damping=mode["damping"],
+                         period=mode["period"], period_old_estimator=old, period_principal_component=pca, damping=mode["damping"],
                          radius=radius, density=density, predicted=predicted, ratio=mode["period"] / predicted,
                          drift=float((energy[-1] - energy[0]) / args.N) if len(energy) > 1 else float("nan"),
                          msd_drop=d["msd"], msd_surface=[s["msd"] for s in sizes],
                          release_angular_momentum=d["release_angular_momentum"]))
     summary = dict(realisations=len(rows))
-    for key in ("sigma", "e0", "period", "period_old_estimator", "radius", "density", "predicted", "ratio",
+    for key in ("sigma", "e0", "period", "period_old_estimator", "period_principal_component", "radius", "density", "predicted", "ratio",
                 "damping", "drift", "msd_drop"):
         summary[key], summary[key + "_sem"] = drop_modes.mean_and_error([r[key] for r in rows])
     summary["ratio_sigmas_from_1"] = (summary["ratio"] - 1) / summary["ratio_sem"] \
@@ -291,8 +292,8 @@ def analyse(args, records):
     pm = lambda key, f: (f + " +- " + f) % (summary[key], summary[key + "_sem"])
     print("\nOver %d realisations (mean +- standard error of the mean):" % len(rows))
     print("  sigma (3D, E/N = e0 + c N^-1/3)  %s" % pm("sigma", "%.5f"))
-    print("  period (l = 2, rotation invariant) %s   [old: lab-frame Q_zz fit %s]" % (pm("period", "%.1f"),
-                                                                         pm("period_old_estimator", "%.1f")))
+    print("  period (l = 2, released shape) %s   [old: lab-frame Q_zz fit %s; principal component %s]"
+          % (pm("period", "%.1f"), pm("period_old_estimator", "%.1f"), pm("period_principal_component", "%.1f")))
     print("  R = sqrt(5<r^2>/3)  %s,  rho = N/(4/3 pi R^3)  %s" % (pm("radius", "%.3f"), pm("density", "%.4f")))
     print("  Rayleigh 3D 2 pi sqrt(rho R^3 / (8 sigma))  %s" % pm("predicted", "%.1f"))
     print("  observed / predicted  %s  (%.1f standard errors from 1)" % (pm("ratio", "%.3f"),
@@ -311,7 +312,7 @@ def figure(args, records, rows, summary, path):
         axes[0].plot(xx, rows[k]["e0"] + rows[k]["c"] * xx, "-", lw=0.6, color=line.get_color())
         d = record["drop"]
         t = np.array(d["t"])
-        mode = drop_modes.period_3d(t, np.array(d["tensors"]))
+        mode = drop_modes.period_3d(t, np.array(d["tensors"]), release=True)
         w, g, c = mode["fit"]
         axes[1].plot(t, mode["signal"], lw=0.8, color=line.get_color(), label="k = %d: %.0f" % (k, rows[k]["period"]))
         axes[1].plot(t, c[0] + c[1] * t + np.exp(-g * t) * (c[2] * np.cos(w * t) + c[3] * np.sin(w * t)), "--",
@@ -320,7 +321,7 @@ def figure(args, records, rows, summary, path):
     axes[0].set_ylabel("<PE/N> (fluid)")
     axes[0].set_title("3D surface energy: sigma = %.4f +- %.4f" % (summary["sigma"], summary["sigma_sem"]))
     axes[1].set_xlabel("time since release")
-    axes[1].set_ylabel("l = 2 amplitude (projection on the mode's shape)")
+    axes[1].set_ylabel("l = 2 amplitude (projection on the released shape)")
     axes[1].set_title("N = %d drop, l = 2 amplitude%s" % (args.N, "  [--quick]" if args.quick else ""))
     axes[1].legend(fontsize=7)
     k = np.arange(len(rows))

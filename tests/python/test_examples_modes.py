@@ -72,6 +72,25 @@ def test_noisy_rotating_drop(seed):
     assert result["rate"] == pytest.approx(3e-4, abs=1.5e-4)
 
 
+def test_travelling_wave_with_the_known_rotation_rate():
+    """Thermal noise can leave the two orientations of the mode out of phase: Q = A exp(i w t),
+    a deformation of constant size whose axes turn at w/2 while the matter does not turn.
+    Given the drop's own rotation rate (0), both components carry w."""
+    t = numpy.arange(0.0, 5000.0, 10.0)
+    for mix in (0.0, 0.5, 1.0):           # standing + mix * the other orientation, 90 degrees behind
+        q = 20.0 * numpy.cos(OMEGA * t) + 1j * mix * 20.0 * numpy.sin(OMEGA * t)
+        result = drop_modes.period_2d(t, 100 + 0.5 * q.real, 100 - 0.5 * q.real, 0.5 * q.imag, rate=0.0)
+        assert result["period"] == pytest.approx(PERIOD, rel=0.002)
+
+
+def test_known_rotation_rate_of_a_turning_drop():
+    rate = 0.3 * OMEGA / 2
+    result = drop_modes.period_2d(*rotating_ellipse(rate), rate=rate)
+    assert result["period"] == pytest.approx(PERIOD, rel=0.002)
+    wrong = drop_modes.period_2d(*rotating_ellipse(rate), rate=0.0)["period"]
+    assert abs(wrong / PERIOD - 1) > 0.1          # the rotation must be taken out
+
+
 def test_pure_noise_has_no_coherent_amplitude():
     """No oscillation at all: the fitted amplitude stays at the noise level (not a made-up
     mode of the size of a real one)."""
@@ -80,7 +99,7 @@ def test_pure_noise_has_no_coherent_amplitude():
     x2, y2, xy = (169.0 + rng.normal(size=len(t)) for _ in range(3))
     result = drop_modes.period_2d(t, x2, y2, xy)
     coefficients = result["fit"][2]
-    assert math.hypot(coefficients[2], coefficients[3]) < 1.0
+    assert numpy.hypot(coefficients[2], coefficients[3]).max() < 1.0
 
 
 def random_rotation(rng):
@@ -134,17 +153,19 @@ def test_3d_noisy_non_axisymmetric_drop(seed):
     """Noise of a sixth of the amplitude in every component (non-axisymmetric too): the det
     estimator's sign flips near a = 0, the tracked mode does not care."""
     t, a, tensors = oscillating_spheroid(0.0, noise=0.5, seed=seed)     # axes at rest: one shape
-    result = drop_modes.period_3d(t, tensors)
-    assert result["period"] == pytest.approx(600.0, rel=0.02)
-    assert numpy.corrcoef(result["signal"], a)[0, 1] > 0.95
+    for release in (False, True):
+        result = drop_modes.period_3d(t, tensors, release=release)
+        assert result["period"] == pytest.approx(600.0, rel=0.02)
+        assert numpy.corrcoef(result["signal"], a)[0, 1] > 0.95
 
 
 def test_3d_fixed_axes_any_orientation():
     """A drop released without angular momentum: its axes stay put, in whatever direction."""
     for seed in (4, 5, 6):
         t, a, tensors = oscillating_spheroid(0.0, seed=seed)
-        s, _ = drop_modes.mode_amplitude_3d(t, tensors)
-        numpy.testing.assert_allclose(s, math.sqrt(6.0) * a, atol=1e-9)   # |diag(2,-1,-1)| = sqrt 6
+        for release in (False, True):
+            s, _ = drop_modes.mode_amplitude_3d(t, tensors, release=release)
+            numpy.testing.assert_allclose(s, math.sqrt(6.0) * a, atol=1e-9)   # |diag(2,-1,-1)| = sqrt 6
 
 
 def test_traceless_moments_of_points():
