@@ -154,7 +154,8 @@ public:
     std::vector<double> getParticleEnergies(OpenMM::Context& context) const;
     /**
      * How the platform's kernel evaluates this force in a Context, as "key" -> "value" text:
-     * always "platform"; the Reference kernel adds "particles", "pairs" (interacting pairs of
+     * always "platform" and "kernel" (which of our kernels runs: "reference", "cpu" or
+     * "common", the GPU kernel); the Reference kernel adds "particles", "pairs" (interacting pairs of
      * the last evaluation), "types" and "functions" (distinct expressions); the CPU kernel
      * adds "isa" (the pair loops' instruction set), "threads", "tabulated" ("1" when f and phi
      * come from its checked tables), "tables" (their grid and largest error), "listBuilds",

@@ -2,6 +2,7 @@
 
 #include "internal/CustomDensityForceImpl.h"
 #include "CustomDensityKernels.h"
+#include "internal/DensityKernelRegistry.h"
 #include "internal/DensityModel.h"
 #include "internal/NeighborSearch.h"
 #include "openmm/OpenMMException.h"
@@ -55,6 +56,10 @@ map<string, double> CustomDensityForceImpl::getDefaultParameters() {
 }
 
 vector<string> CustomDensityForceImpl::getKernelNames() {
+    // OpenMM asks for the kernel names while creating the Context, before it picks or checks
+    // the platform: the moment to give platforms registered after our plugins loaded the same
+    // kernel as the others (internal/DensityKernelRegistry.h).
+    attachDensityKernelFactories();
     return vector<string>(1, CalcCustomDensityForceKernel::Name());
 }
 

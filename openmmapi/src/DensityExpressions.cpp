@@ -1,28 +1,123 @@
 /* Compiling the model's expressions with Lepton for host-side evaluation. */
 
 #include "internal/DensityExpressions.h"
+#include "internal/GuardedTableFunction.h"
+#include "internal/PiecewiseCubicFunction.h"
+#include "lepton/Operation.h"
+#include "lepton/ParsedExpression.h"
 
 using namespace DensityPlugin;
 using std::map;
 using std::string;
 using std::vector;
 
-DensityExpressions::DensityExpressions(const CustomDensityForce& force)
-    : DensityExpressions(std::make_shared<DensityModel>(force)) {
+namespace {
+
+/** Lepton's view of a PiecewiseCubicFunction (which must outlive it). */
+class PiecewiseCubicLeptonFunction : public Lepton::CustomFunction {
+public:
+    explicit PiecewiseCubicLeptonFunction(const PiecewiseCubicFunction& function) : function(function) {
+    }
+    int getNumArguments() const override {
+        return 1;
+    }
+    double evaluate(const double* arguments) const override {
+        function.observe(arguments[0]);
+        double derivative;
+        return function.evaluate(arguments[0], derivative);
+    }
+    double evaluateDerivative(const double* arguments, const int* order) const override {
+        double derivative;
+        double value = function.evaluate(arguments[0], derivative);
+        if (order[0] == 0)
+            return value;
+        if (order[0] == 1)
+            return derivative;
+        if (order[0] == 2)
+            return function.evaluateSecondDerivative(arguments[0]);
+        return 0.0;
+    }
+    Lepton::CustomFunction* clone() const override {
+        return new PiecewiseCubicLeptonFunction(function);
+    }
+private:
+    const PiecewiseCubicFunction& function;
+};
+
+/** The number of values along each argument of a discrete table (empty for other tables). */
+vector<int> discreteTableSizes(const OpenMM::TabulatedFunction& table) {
+    vector<double> values;
+    if (const OpenMM::Discrete1DFunction* d = dynamic_cast<const OpenMM::Discrete1DFunction*>(&table)) {
+        d->getFunctionParameters(values);
+        return {(int) values.size()};
+    }
+    int x, y, z;
+    if (const OpenMM::Discrete2DFunction* d = dynamic_cast<const OpenMM::Discrete2DFunction*>(&table)) {
+        d->getFunctionParameters(x, y, values);
+        return {x, y};
+    }
+    if (const OpenMM::Discrete3DFunction* d = dynamic_cast<const OpenMM::Discrete3DFunction*>(&table)) {
+        d->getFunctionParameters(x, y, z, values);
+        return {x, y, z};
+    }
+    return {};
 }
 
-DensityExpressions::DensityExpressions(std::shared_ptr<DensityModel> model) : model(model) {
+/** The evaluators of the model's tables, by name; deletes them when it goes (Lepton clones what it keeps). */
+struct TableEvaluators {
+    map<string, Lepton::CustomFunction*> byName;
+    TableEvaluators(const DensityModel& model, TableEvaluatorMaker makeTableEvaluator) {
+        for (int i = 0; i < model.getNumTables(); i++) {
+            const OpenMM::TabulatedFunction& table = model.getTable(i);
+            const PiecewiseCubicFunction* cubic = dynamic_cast<const PiecewiseCubicFunction*>(&table);
+            // Guarded: an exception (a Discrete1DFunction indexed past its end) must not leave
+            // Lepton's code or a worker thread; it is recorded, naming the table.
+            Lepton::CustomFunction* evaluator = cubic != NULL ? new PiecewiseCubicLeptonFunction(*cubic) : makeTableEvaluator(table);
+            byName[model.getTableName(i)] = new GuardedTableFunction(model.getTableName(i), evaluator, discreteTableSizes(table));
+        }
+    }
+    ~TableEvaluators() {
+        for (auto& entry : byName)
+            delete entry.second;
+    }
+    /** The tree with every table call made through its evaluator (the model's call placeholders). */
+    Lepton::ExpressionTreeNode evaluable(const Lepton::ExpressionTreeNode& node) const {
+        vector<Lepton::ExpressionTreeNode> children;
+        for (const Lepton::ExpressionTreeNode& child : node.getChildren())
+            children.push_back(evaluable(child));
+        const Lepton::Operation& op = node.getOperation();
+        if (op.getId() == Lepton::Operation::CUSTOM) {
+            auto found = byName.find(op.getName());
+            if (found != byName.end()) {
+                const std::vector<int>& order = dynamic_cast<const Lepton::Operation::Custom&>(op).getDerivOrder();
+                return Lepton::ExpressionTreeNode(new Lepton::Operation::Custom(op.getName(), found->second->clone(), order), children);
+            }
+        }
+        return Lepton::ExpressionTreeNode(op.clone(), children);
+    }
+    Lepton::CompiledExpression compile(const Lepton::ParsedExpression& expression) const {
+        if (byName.empty())
+            return expression.createCompiledExpression();
+        return Lepton::ParsedExpression(evaluable(expression.getRootNode())).createCompiledExpression();
+    }
+};
+
+} // namespace
+
+DensityExpressions::DensityExpressions(std::shared_ptr<DensityModel> model, TableEvaluatorMaker makeTableEvaluator)
+    : model(model) {
+    TableEvaluators tables(*model, makeTableEvaluator);
     parameterValues = model->getParameterDefaults();
     functions.resize(model->getNumFunctions());
     for (int i = 0; i < model->getNumFunctions(); i++) {
         const DensityFunction& source = model->getFunction(i);
         Function& function = functions[i];
-        function.value = source.value.createCompiledExpression();
-        function.derivative = source.derivative.createCompiledExpression();
+        function.value = tables.compile(source.value);
+        function.derivative = tables.compile(source.derivative);
         function.dependsOnParameter = source.dependsOnDerivativeParameter;
         for (size_t k = 0; k < source.parameterDerivatives.size(); k++)
             function.parameterDerivatives.push_back(source.dependsOnDerivativeParameter[k]
-                                                        ? source.parameterDerivatives[k].createCompiledExpression()
+                                                        ? tables.compile(source.parameterDerivatives[k])
                                                         : Lepton::CompiledExpression());
     }
     bindVariables();

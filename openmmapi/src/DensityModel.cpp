@@ -2,7 +2,6 @@
  * expressions once, for every platform. */
 
 #include "internal/DensityModel.h"
-#include "internal/GuardedTableFunction.h"
 #include "internal/PiecewiseCubicFunction.h"
 #include "internal/SmoothingKernel.h"
 #include "LammpsSplineFunction.h"
@@ -10,7 +9,6 @@
 #include "lepton/Operation.h"
 #include "lepton/Parser.h"
 #include "openmm/OpenMMException.h"
-#include "ReferenceTabulatedFunction.h"
 #include <cctype>
 #include <cmath>
 #include <set>
@@ -90,36 +88,44 @@ private:
     SmoothingKernel kernel;
 };
 
-/** Lepton's view of a PiecewiseCubicFunction (which must outlive it). */
-class PiecewiseCubicLeptonFunction : public Lepton::CustomFunction {
+/** Stands in for a tabulated function in the model's trees, which hold tables as plain data:
+ * a platform replaces every call by its own evaluator (DensityExpressions does for the host
+ * kernels; the GPU kernel writes device code), so this is never evaluated. */
+class TablePlaceholder : public Lepton::CustomFunction {
 public:
-    explicit PiecewiseCubicLeptonFunction(const PiecewiseCubicFunction& function) : function(function) {
+    TablePlaceholder(const string& name, int arguments) : name(name), arguments(arguments) {
     }
     int getNumArguments() const override {
-        return 1;
+        return arguments;
     }
-    double evaluate(const double* arguments) const override {
-        function.observe(arguments[0]);
-        double derivative;
-        return function.evaluate(arguments[0], derivative);
+    double evaluate(const double* values) const override {
+        throw OpenMMException("CustomDensityForce: the tabulated function '" + name +
+                              "' was evaluated through the model's trees (internal error: a kernel must make tables evaluable)");
     }
-    double evaluateDerivative(const double* arguments, const int* order) const override {
-        double derivative;
-        double value = function.evaluate(arguments[0], derivative);
-        if (order[0] == 0)
-            return value;
-        if (order[0] == 1)
-            return derivative;
-        if (order[0] == 2)
-            return function.evaluateSecondDerivative(arguments[0]);
-        return 0.0;
+    double evaluateDerivative(const double* values, const int* order) const override {
+        return evaluate(values);
     }
     Lepton::CustomFunction* clone() const override {
-        return new PiecewiseCubicLeptonFunction(function);
+        return new TablePlaceholder(name, arguments);
     }
 private:
-    const PiecewiseCubicFunction& function;
+    string name;
+    int arguments;
 };
+
+/** The number of arguments of a tabulated function (one of OpenMM's six classes or ours). */
+int tableArguments(const string& name, const TabulatedFunction& table) {
+    if (dynamic_cast<const PiecewiseCubicFunction*>(&table) != NULL ||
+        dynamic_cast<const Continuous1DFunction*>(&table) != NULL || dynamic_cast<const Discrete1DFunction*>(&table) != NULL)
+        return 1;
+    if (dynamic_cast<const Continuous2DFunction*>(&table) != NULL || dynamic_cast<const Discrete2DFunction*>(&table) != NULL)
+        return 2;
+    if (dynamic_cast<const Continuous3DFunction*>(&table) != NULL || dynamic_cast<const Discrete3DFunction*>(&table) != NULL)
+        return 3;
+    throw OpenMMException("CustomDensityForce: the tabulated function '" + name +
+                          "' is of a class the force cannot evaluate (use one of OpenMM's Continuous1D/2D/3DFunction, "
+                          "Discrete1D/2D/3DFunction or a LammpsSplineFunction)");
+}
 
 // Deletes the functions of a table when it goes out of scope (Lepton clones what it keeps).
 struct FunctionTableOwner {
@@ -164,7 +170,9 @@ bool checkConstants(const ExpressionTreeNode& node, double& value, const string&
     bool constant = true;
     for (size_t i = 0; i < children.size(); i++)
         constant &= checkConstants(children[i], arguments[i], where);
-    if (!constant)
+    // A table call is left to the kernels (the model holds tables as data, and Lepton never
+    // folds custom functions), whose guarded evaluators report a bad argument naming the table.
+    if (!constant || op.getId() == Operation::CUSTOM)
         return false;
     std::map<string, double> none;
     value = op.evaluate(arguments.data(), none);
@@ -287,6 +295,7 @@ DensityModel::DensityModel(const CustomDensityForce& force) {
         const LammpsSplineFunction* spline = dynamic_cast<const LammpsSplineFunction*>(&table);
         tables.emplace_back(spline != NULL ? spline->createPiecewiseCubic() : table.Copy());
         tableNames.push_back(name);
+        tableArgumentCounts.push_back(tableArguments(name, *tables.back()));
     }
 
     // The distinct types in use, in increasing order.
@@ -353,38 +362,10 @@ void DensityModel::updateParticles(const CustomDensityForce& force) {
     }
 }
 
-namespace {
-// The number of values along each argument of a discrete table (empty for other tables).
-vector<int> discreteTableSizes(const TabulatedFunction& table) {
-    vector<double> values;
-    if (const Discrete1DFunction* d = dynamic_cast<const Discrete1DFunction*>(&table)) {
-        d->getFunctionParameters(values);
-        return {(int) values.size()};
-    }
-    int x, y, z;
-    if (const Discrete2DFunction* d = dynamic_cast<const Discrete2DFunction*>(&table)) {
-        d->getFunctionParameters(x, y, values);
-        return {x, y};
-    }
-    if (const Discrete3DFunction* d = dynamic_cast<const Discrete3DFunction*>(&table)) {
-        d->getFunctionParameters(x, y, z, values);
-        return {x, y, z};
-    }
-    return {};
-}
-} // namespace
-
-
-map<string, Lepton::CustomFunction*> DensityModel::createTableFunctions() const {
+map<string, Lepton::CustomFunction*> DensityModel::createTablePlaceholders() const {
     map<string, Lepton::CustomFunction*> functions;
-    for (int i = 0; i < (int) tables.size(); i++) {
-        const PiecewiseCubicFunction* cubic = dynamic_cast<const PiecewiseCubicFunction*>(tables[i].get());
-        // Guarded: an exception (a Discrete1DFunction indexed past its end) must not leave
-        // Lepton's code or a worker thread; it is recorded, naming the table.
-        Lepton::CustomFunction* function = (cubic != NULL ? new PiecewiseCubicLeptonFunction(*cubic)
-                                                          : createReferenceTabulatedFunction(*tables[i]));
-        functions[tableNames[i]] = new GuardedTableFunction(tableNames[i], function, discreteTableSizes(*tables[i]));
-    }
+    for (int i = 0; i < (int) tables.size(); i++)
+        functions[tableNames[i]] = new TablePlaceholder(tableNames[i], tableArgumentCounts[i]);
     return functions;
 }
 
@@ -410,7 +391,7 @@ void DensityModel::build(DensityFunction& function, const string& expression, co
     function.variable = variable;
     function.defined = true;
     checkNesting(expression, where);
-    map<string, Lepton::CustomFunction*> table = createTableFunctions();
+    map<string, Lepton::CustomFunction*> table = createTablePlaceholders();
     FunctionTableOwner owner{table};
     for (const string& name : SmoothingKernel::names())
         table[name] = new KernelPlaceholder(name);

@@ -14,16 +14,23 @@
 namespace DensityPlugin {
 
 /**
+ * Makes the Lepton function that evaluates one of OpenMM's tabulated functions (the caller
+ * owns it).  The model holds tables as data; a platform that evaluates expressions on the
+ * host supplies its evaluator (Reference and CPU: OpenMM's createReferenceTabulatedFunction,
+ * from their own libraries).  PiecewiseCubicFunction tables need none: they are ours.
+ */
+typedef Lepton::CustomFunction* (*TableEvaluatorMaker)(const OpenMM::TabulatedFunction& table);
+
+/**
  * Compiled F_t(rho, m), f_ab(r) and phi_ab(r) of a DensityModel with their derivatives,
  * indexed by compact type indices 0..numTypes-1.  Each distinct function of the model is
- * compiled once.  Evaluation is not thread-safe; copy the object to get an independent one
- * per thread (copies share the model).
+ * compiled once, every table call evaluated by makeTableEvaluator's function behind a
+ * GuardedTableFunction (which never throws; see there).  Evaluation is not thread-safe; copy
+ * the object to get an independent one per thread (copies share the model).
  */
 class OPENMM_EXPORT_DENSITY DensityExpressions {
 public:
-    explicit DensityExpressions(std::shared_ptr<DensityModel> model);
-    /** Builds the model of force (validating it) and compiles it. */
-    explicit DensityExpressions(const CustomDensityForce& force);
+    DensityExpressions(std::shared_ptr<DensityModel> model, TableEvaluatorMaker makeTableEvaluator);
     DensityExpressions(const DensityExpressions& other);
     DensityExpressions& operator=(const DensityExpressions& other) = delete;
     ~DensityExpressions();

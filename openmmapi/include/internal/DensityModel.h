@@ -137,8 +137,10 @@ public:
         return pairIndex[a * types.size() + b];
     }
 
-    /** The force's tabulated functions, in its order: copies of OpenMM's six classes, and a
-     * PiecewiseCubicFunction in place of each LammpsSplineFunction. */
+    /** The force's tabulated functions, in its order, as plain data: copies of OpenMM's six
+     * classes, and a PiecewiseCubicFunction in place of each LammpsSplineFunction.  The trees
+     * call a table by its name through a placeholder that is never evaluated: a platform
+     * replaces each call with its own evaluator (DensityExpressions does for host kernels). */
     int getNumTables() const {
         return tables.size();
     }
@@ -148,8 +150,10 @@ public:
     const OpenMM::TabulatedFunction& getTable(int i) const {
         return *tables[i];
     }
-    /** New Lepton functions for the tables, by name (what the trees call); the caller owns them. */
-    std::map<std::string, Lepton::CustomFunction*> createTableFunctions() const;
+    /** The number of arguments of table i (1, 2 or 3). */
+    int getTableArguments(int i) const {
+        return tableArgumentCounts[i];
+    }
 
     CustomDensityForce::NonbondedMethod getNonbondedMethod() const {
         return method;
@@ -166,6 +170,8 @@ private:
                     std::map<std::string, int>& known);
     void build(DensityFunction& function, const std::string& expression, const std::string& variable,
                const std::vector<std::string>& allowed);
+    /** The placeholders the trees call the tables through, by name; the caller owns them. */
+    std::map<std::string, Lepton::CustomFunction*> createTablePlaceholders() const;
 
     std::vector<int> types;
     std::map<int, int> typeIndex;
@@ -175,6 +181,7 @@ private:
     std::vector<double> parameterDefaults;
     std::vector<std::unique_ptr<OpenMM::TabulatedFunction> > tables;
     std::vector<std::string> tableNames;
+    std::vector<int> tableArgumentCounts;
     std::vector<DensityFunction> functions;
     std::vector<int> embeddingIndex, densityIndex, pairIndex;
     DensityFunction undefined;

@@ -6,6 +6,7 @@
 #include "internal/NeighborSearch.h"
 #include "openmm/OpenMMException.h"
 #include "ReferencePlatform.h"
+#include "ReferenceTabulatedFunction.h"
 #include <algorithm>
 #include <atomic>
 #include <cctype>
@@ -64,6 +65,7 @@ CpuCalcCustomDensityForceKernel::~CpuCalcCustomDensityForceKernel() {
 
 void CpuCalcCustomDensityForceKernel::getDiagnostics(ContextImpl& context, std::map<string, string>& diagnostics) {
     const CpuCalcCustomDensityForceKernel& k = *this;
+    diagnostics["kernel"] = "cpu";
     std::stringstream s;
     s << "isa=" << k.passes.name << "\nthreads=" << k.threadData.size() << "\nparticles=" << k.rho.size()
       << "\ntabulated=" << (k.useTables ? 1 : 0) << "\nlistBuilds=" << k.numListBuilds << "\ntableBuilds=" << k.numTableBuilds
@@ -98,7 +100,11 @@ void CpuCalcCustomDensityForceKernel::getDiagnostics(ContextImpl& context, std::
 }
 
 void CpuCalcCustomDensityForceKernel::initialize(const System& system, const CustomDensityForce& force) {
-    expressions.reset(new DensityExpressions(std::make_shared<DensityModel>(force)));
+    // OpenMM's Reference evaluators for OpenMM's tables (the model holds them as data).
+    auto referenceTables = [](const TabulatedFunction& table) -> Lepton::CustomFunction* {
+        return createReferenceTabulatedFunction(table);
+    };
+    expressions.reset(new DensityExpressions(std::make_shared<DensityModel>(force), referenceTables));
     method = force.getNonbondedMethod();
     cutoff = force.getCutoffDistance();
     includeSelf = force.getIncludeSelfDensity();

@@ -3,6 +3,7 @@
 #include "CpuDensityKernelFactory.h"
 #include "CpuCalcCustomDensityForceKernel.h"
 #include "CpuPlatform.h"
+#include "internal/DensityKernelRegistry.h"
 #include "openmm/OpenMMException.h"
 #include "openmm/internal/windowsExport.h"
 #include <string>
@@ -19,23 +20,26 @@ bool platformRegistered(const std::string& name) {
     return false;
 }
 
+KernelFactory* makeCpuFactory() {
+    return new CpuDensityKernelFactory();
+}
+
 } // namespace
 
 extern "C" OPENMM_EXPORT void registerPlatforms() {
     // A program that loads only our plugin folder (our tests, or C++ code that never loads
     // OpenMM's own plugins) still gets the CPU platform: this library links libOpenMMCPU, so
-    // register its platform if nobody has.  (Load OpenMM's plugins first, as usual, to avoid a
-    // second "CPU" entry; Platform::getPlatformByName returns the first, which has our kernel.)
+    // register its platform if nobody has.  Should OpenMM's plugins be loaded after ours, a
+    // second "CPU" platform appears; it gets our kernel too (internal/DensityKernelRegistry.h),
+    // and Platform::getPlatformByName returns the first.
     if (!platformRegistered("CPU") && CpuPlatform::isProcessorSupported())
         Platform::registerPlatform(new CpuPlatform());
 }
 
 extern "C" OPENMM_EXPORT void registerKernelFactories() {
-    for (int i = 0; i < Platform::getNumPlatforms(); i++) {
-        Platform& platform = Platform::getPlatform(i);
-        if (platform.getName() == "CPU")
-            platform.registerKernelFactory(CalcCustomDensityForceKernel::Name(), new CpuDensityKernelFactory());
-    }
+    // Every "CPU" platform, present now or registered later, runs this kernel rather than
+    // the Reference plugin's fallback, whichever of the two plugins loads first.
+    registerDensityKernelFactory("CPU", DensityKernelNative, makeCpuFactory);
 }
 
 KernelImpl* CpuDensityKernelFactory::createKernelImpl(std::string name, const Platform& platform, ContextImpl& context) const {

@@ -1,6 +1,7 @@
 /* Plugin entry points of OpenMMDensityCUDA: the common kernel on OpenMM's CUDA platform. */
 
 #include "CommonCalcCustomDensityForceKernel.h"
+#include "internal/DensityKernelRegistry.h"
 #include "CudaContext.h"
 #include "CudaPlatform.h"
 #include "openmm/KernelFactory.h"
@@ -24,16 +25,17 @@ public:
     }
 };
 
+KernelFactory* makeCudaFactory() {
+    return new CudaDensityKernelFactory();
+}
+
 } // namespace
 
 extern "C" OPENMM_EXPORT void registerPlatforms() {
 }
 
 extern "C" OPENMM_EXPORT void registerKernelFactories() {
-    // OpenMM's CUDA plugin registers the platform (where a driver is present) before ours loads.
-    for (int i = 0; i < Platform::getNumPlatforms(); i++) {
-        Platform& platform = Platform::getPlatform(i);
-        if (platform.getName() == "CUDA")
-            platform.registerKernelFactory(CalcCustomDensityForceKernel::Name(), new CudaDensityKernelFactory());
-    }
+    // OpenMM's CUDA plugin registers the platform (where a runtime is present), before or
+    // after ours loads: the registry gives the platform this kernel either way.
+    registerDensityKernelFactory("CUDA", DensityKernelNative, makeCudaFactory);
 }

@@ -1,6 +1,7 @@
 /* Plugin entry points of OpenMMDensityOpenCL: the common kernel on OpenMM's OpenCL platform. */
 
 #include "CommonCalcCustomDensityForceKernel.h"
+#include "internal/DensityKernelRegistry.h"
 #include "OpenCLContext.h"
 #include "OpenCLPlatform.h"
 #include "openmm/KernelFactory.h"
@@ -24,17 +25,17 @@ public:
     }
 };
 
+KernelFactory* makeOpenCLFactory() {
+    return new OpenCLDensityKernelFactory();
+}
+
 } // namespace
 
 extern "C" OPENMM_EXPORT void registerPlatforms() {
 }
 
 extern "C" OPENMM_EXPORT void registerKernelFactories() {
-    // The OpenCL platform is registered by OpenMM's own plugin (loaded first); where it is
-    // absent (no OpenCL runtime) there is nothing to register with.
-    for (int i = 0; i < Platform::getNumPlatforms(); i++) {
-        Platform& platform = Platform::getPlatform(i);
-        if (platform.getName() == "OpenCL")
-            platform.registerKernelFactory(CalcCustomDensityForceKernel::Name(), new OpenCLDensityKernelFactory());
-    }
+    // OpenMM's OpenCL plugin registers the platform (where a runtime is present), before or
+    // after ours loads: the registry gives the platform this kernel either way.
+    registerDensityKernelFactory("OpenCL", DensityKernelNative, makeOpenCLFactory);
 }

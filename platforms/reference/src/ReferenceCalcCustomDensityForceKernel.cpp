@@ -5,6 +5,7 @@
 #include "internal/ExpressionErrors.h"
 #include "openmm/OpenMMException.h"
 #include "ReferencePlatform.h"
+#include "ReferenceTabulatedFunction.h"
 #include <cmath>
 #include <sstream>
 
@@ -41,7 +42,11 @@ void throwForceNotFinite(int i, int j, double r, double dEdr) {
 } // namespace
 
 void ReferenceCalcCustomDensityForceKernel::initialize(const System& system, const CustomDensityForce& force) {
-    expressions.reset(new DensityExpressions(std::make_shared<DensityModel>(force)));
+    // OpenMM's Reference evaluators for OpenMM's tables (the model holds them as data).
+    auto referenceTables = [](const TabulatedFunction& table) -> Lepton::CustomFunction* {
+        return createReferenceTabulatedFunction(table);
+    };
+    expressions.reset(new DensityExpressions(std::make_shared<DensityModel>(force), referenceTables));
     method = force.getNonbondedMethod();
     cutoff = force.getCutoffDistance();
     includeSelf = force.getIncludeSelfDensity();
@@ -169,6 +174,7 @@ void ReferenceCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& con
 
 void ReferenceCalcCustomDensityForceKernel::getDiagnostics(ContextImpl& context, std::map<string, string>& diagnostics) {
     const DensityModel& model = expressions->getModel();
+    diagnostics["kernel"] = "reference";
     diagnostics["particles"] = std::to_string(model.getParticleTypeIndices().size());
     diagnostics["pairs"] = std::to_string(pairs.size());
     diagnostics["types"] = std::to_string(model.getNumTypes());
