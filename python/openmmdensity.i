@@ -188,6 +188,7 @@ static void openmmdensity_raise(const char* message) {
  * The C++ methods keep a leading underscore; the Python methods of the same name are
  * defined in the %extend block below. */
 %rename(_setCutoffDistance) DensityPlugin::CustomDensityForce::setCutoffDistance;
+%rename(_getCutoffDistance) DensityPlugin::CustomDensityForce::getCutoffDistance;
 %rename(_addGlobalParameter) DensityPlugin::CustomDensityForce::addGlobalParameter;
 %rename(_setGlobalParameterDefaultValue) DensityPlugin::CustomDensityForce::setGlobalParameterDefaultValue;
 %rename(_addParticle) DensityPlugin::CustomDensityForce::addParticle;
@@ -217,6 +218,12 @@ static void openmmdensity_raise(const char* message) {
         1.2*unit.nanometer).  Ignored with NoCutoff.  A Quantity that is not a length raises
         TypeError."""
         return self._setCutoffDistance(_units.length_value(distance, "the cutoff distance"))
+
+    def getCutoffDistance(self):
+        """getCutoffDistance(self) -> Quantity
+        The cutoff distance as an openmm.unit length in nm (as OpenMM's own forces return
+        theirs); ignored with NoCutoff."""
+        return _units.nanometers(self._getCutoffDistance())
 
     def addGlobalParameter(self, name, defaultValue):
         """addGlobalParameter(self, name, defaultValue) -> int
@@ -353,17 +360,19 @@ static void openmmdensity_raise(const char* message) {
         text = "<openmmdensity.CustomDensityForce: %d particles, %s" % (
             self.getNumParticles(), methods.get(self.getNonbondedMethod(), "?"))
         if self.getNonbondedMethod() != 0:
-            text += ", cutoff %g nm" % self.getCutoffDistance()
+            text += ", cutoff %g nm" % self._getCutoffDistance()
         return text + ">"
     %}
 }
 
 %pythoncode %{
 def _keep_system_alive():
-    # openmm.System.getForce returns a wrapper that does not keep its System alive, so
-    # CustomDensityForce.cast(XmlSerializer.deserialize(xml).getForce(0)) would refer to a
-    # freed force once the temporary System is collected.  The wrapper getForce returns now
-    # holds its System (and a cast holds that wrapper).
+    # openmm.System.getForce returns a wrapper that does not keep its System alive, so in
+    # CustomDensityForce.cast(XmlSerializer.deserialize(xml).getForce(0)) the temporary
+    # System, and the force with it, is freed before cast() even runs: no cast can rescue
+    # that (test_reliability.py runs it).  So getForce gives a CustomDensityForce's wrapper a
+    # reference to its System (and cast() keeps that wrapper); every other force comes back
+    # exactly as OpenMM returns it.
     system_class = _openmm_module.System
     original = system_class.getForce
     if getattr(original, "_openmmdensity_keeps_system", False):
@@ -371,10 +380,8 @@ def _keep_system_alive():
 
     def getForce(self, *args):
         force = original(self, *args)
-        try:
+        if _openmmdensity.CustomDensityForce__isinstance(force):
             force._openmmdensity_owner = self
-        except AttributeError:
-            pass
         return force
 
     getForce.__doc__ = original.__doc__
@@ -385,19 +392,27 @@ def _keep_system_alive():
 _keep_system_alive()
 
 
+def _deprecated(old, new):
+    import warnings
+    warnings.warn("openmmdensity.%s is deprecated and will be removed: use %s" % (old, new),
+                  DeprecationWarning, stacklevel=3)
+
+
 def isCustomDensityForce(force):
-    """Whether an openmm.Force (e.g. System.getForce(i)) is a CustomDensityForce."""
+    """Deprecated: use CustomDensityForce.isinstance(force)."""
+    _deprecated("isCustomDensityForce(force)", "CustomDensityForce.isinstance(force)")
     return CustomDensityForce.isinstance(force)
 
 
 def asCustomDensityForce(force):
-    """The CustomDensityForce behind a plain openmm.Force (see CustomDensityForce.cast)."""
+    """Deprecated: use CustomDensityForce.cast(force), the one way to cast."""
+    _deprecated("asCustomDensityForce(force)", "CustomDensityForce.cast(force)")
     return CustomDensityForce.cast(force)
 
 
 def findCustomDensityForces(system):
     """Every CustomDensityForce of an openmm.System, in order, as CustomDensityForce objects
-    (they remain owned by the System)."""
+    (CustomDensityForce.cast of each; they remain owned by the System)."""
     return [CustomDensityForce.cast(system.getForce(i)) for i in range(system.getNumForces())
             if CustomDensityForce.isinstance(system.getForce(i))]
 %}

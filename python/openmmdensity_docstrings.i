@@ -120,11 +120,6 @@ DENSITY_DOC(getNonbondedMethod,
 CustomDensityForce.NoCutoff, CustomDensityForce.CutoffNonPeriodic or
 CustomDensityForce.CutoffPeriodic.")
 
-DENSITY_DOC(getCutoffDistance,
-"getCutoffDistance(self) -> float
-
-The cutoff distance in nm, as a plain number (ignored with NoCutoff).")
-
 DENSITY_DOC(getIncludeSelfDensity,
 "getIncludeSelfDensity(self) -> bool
 

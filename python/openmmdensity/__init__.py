@@ -86,6 +86,8 @@ def __getattr__(name):
     raise AttributeError("module %r has no attribute %r" % (__name__, name))
 
 
-__all__ = ["CustomDensityForce", "isCustomDensityForce", "asCustomDensityForce",
+# isCustomDensityForce and asCustomDensityForce remain importable but are deprecated
+# (CustomDensityForce.isinstance / CustomDensityForce.cast).
+__all__ = ["CustomDensityForce",
            "findCustomDensityForces", "integrators", "reporters", "sph", "PLUGIN_DIRECTORY",
            "loadedPlugins", "__version__"]

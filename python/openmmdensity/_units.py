@@ -1,9 +1,10 @@
-"""Argument conversions of the SWIG wrapper (internal).
+"""Unit handling of the whole package, in one place (internal).
 
 OpenMM's own Python wrapper strips openmm.unit quantities in generated code that Debian's
-build does not expose to plugins, so openmmdensity does it here: lengths are converted to
-nm (and must be lengths), other quantities to OpenMM's MD unit system (nm, ps, amu,
-kJ/mol, ...).  Plain numbers pass through unchanged.
+build does not expose to plugins, so openmmdensity does it here, for the SWIG wrapper and
+for every helper module: lengths are converted to nm (and must be lengths), other
+quantities to OpenMM's MD unit system (nm, ps, amu, kJ/mol, ...) or to the units a helper
+names.  Plain numbers pass through unchanged.
 """
 import numbers
 import operator
@@ -43,6 +44,27 @@ def energy_value(value, what="energy"):
                             "units of %s" % (what, value, value.unit))
         return _plain_number(value.value_in_unit(unit.kilojoule_per_mole), what)
     return _plain_number(value, what)
+
+
+def value_in(value, units, what="value"):
+    """A plain number in `units` from a number (taken to be in `units`) or a compatible Quantity."""
+    if unit.is_quantity(value):
+        if not value.unit.is_compatible(units):
+            raise TypeError("%s must be in units compatible with %s, not %s" % (what, units, value.unit))
+        value = value.value_in_unit(units)
+    return _plain_number(value, what)
+
+
+def nanometers(value):
+    """A length in nm as the openmm.unit Quantity that OpenMM's getters return."""
+    return value * unit.nanometer
+
+
+def positions_nm(positions):
+    """Positions (a list of Vec3 / an (N, 3) array, or a Quantity of them) without units, in nm."""
+    if unit.is_quantity(positions):
+        return positions.value_in_unit(unit.nanometer)
+    return positions
 
 
 def md_value(value, what="value"):

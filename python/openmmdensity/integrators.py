@@ -29,20 +29,10 @@ nonzero mass.
 import openmm
 from openmm import unit
 
+from . import _units
+
 __all__ = ["RK4Integrator", "DampedVerletIntegrator", "IsokineticIntegrator",
            "temperatureToKineticEnergy"]
-
-
-def _number(value, units, what):
-    """A plain number in `units` from a number or a compatible Quantity."""
-    if unit.is_quantity(value):
-        if not value.unit.is_compatible(units):
-            raise TypeError("%s must be in units compatible with %s, not %s" % (what, units, value.unit))
-        value = value.value_in_unit(units)
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        raise TypeError("%s must be a number or an openmm.unit Quantity, not %r" % (what, value)) from None
 
 
 def _dimensions(dimensions):
@@ -73,7 +63,7 @@ def temperatureToKineticEnergy(temperature, dimensions):
     if unit.is_quantity(temperature) and temperature.unit.is_compatible(unit.kelvin):
         kT = (unit.MOLAR_GAS_CONSTANT_R * temperature).value_in_unit(unit.kilojoule_per_mole)
         return 0.5 * dimensions * kT
-    return _number(temperature, unit.kilojoule_per_mole, "temperature")
+    return _units.value_in(temperature, unit.kilojoule_per_mole, "temperature")
 
 
 class RK4Integrator(openmm.CustomIntegrator):
@@ -93,7 +83,7 @@ class RK4Integrator(openmm.CustomIntegrator):
 
     def __init__(self, dt, dimensions=3):
         dimensions = _dimensions(dimensions)
-        super().__init__(_number(dt, unit.picosecond, "dt"))
+        super().__init__(_units.value_in(dt, unit.picosecond, "dt"))
         self.dimensions = dimensions
         _addMask(self, dimensions)
         for name in ("x0", "v0", "xsum", "vsum", "vn", "vt"):
@@ -147,8 +137,8 @@ class DampedVerletIntegrator(openmm.CustomIntegrator):
 
     def __init__(self, dt, gamma, dimensions=3):
         dimensions = _dimensions(dimensions)
-        super().__init__(_number(dt, unit.picosecond, "dt"))
-        gamma = _number(gamma, unit.picosecond**-1, "gamma")
+        super().__init__(_units.value_in(dt, unit.picosecond, "dt"))
+        gamma = _units.value_in(gamma, unit.picosecond**-1, "gamma")
         if gamma < 0:
             raise ValueError("the damping rate gamma must be >= 0, not %g" % gamma)
         self.dimensions = dimensions
@@ -205,7 +195,7 @@ class IsokineticIntegrator(openmm.CustomIntegrator):
 
     def __init__(self, dt, temperature, dimensions=3):
         dimensions = _dimensions(dimensions)
-        super().__init__(_number(dt, unit.picosecond, "dt"))
+        super().__init__(_units.value_in(dt, unit.picosecond, "dt"))
         kineticPerParticle = temperatureToKineticEnergy(temperature, dimensions)
         if not kineticPerParticle > 0:
             raise ValueError("the temperature (kinetic energy per particle) must be > 0, not %g"

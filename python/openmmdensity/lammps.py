@@ -334,7 +334,7 @@ def tabulate(force, weights, numR=DEFAULT_NUM_R, numRho=DEFAULT_NUM_RHO, rhoMax=
     values = {name: float(parameters.get(name, force.getGlobalParameterDefaultValue(i)))
               for i, name in enumerate(known)}
     copies = _ForceCopies(force, parameters)
-    cutoff = force.getCutoffDistance()
+    cutoff = force.getCutoffDistance().value_in_unit(unit.nanometer)
     types = sorted(weights)
     n = len(types)
     tables = Tables()
@@ -599,7 +599,7 @@ def _checkState(force, parameters, tablePath, elements, particleTypes, particleW
     setfl / eam/fs reader interpolates exactly as LAMMPS does (tested against lmp)."""
     from .eam import EAMPotential
     exact = _ForceCopies(force, parameters or {}).make(
-        list(zip(particleTypes, particleWeights)), force.getCutoffDistance(), force.getIncludeSelfDensity())
+        list(zip(particleTypes, particleWeights)), force.getCutoffDistance().value_in_unit(unit.nanometer), force.getIncludeSelfDensity())
     tabulated = EAMPotential(tablePath).createForce(elements, periodic=periodic)
     results = []
     for f in (exact, tabulated):
@@ -758,7 +758,7 @@ def export(system, positions, directory, velocities=None, timestep=None, numR=DE
                for vec in box]
     if rhoMax is None:
         copy = _ForceCopies(force, parameters or {}).make(
-            list(zip(particleTypes, particleWeights)), force.getCutoffDistance(), False, embedding="0")
+            list(zip(particleTypes, particleWeights)), force.getCutoffDistance().value_in_unit(unit.nanometer), False, embedding="0")
         if periodic:
             copy.setNonbondedMethod(CustomDensityForce.CutoffPeriodic)
         rho, _ = _evaluate(copy, x, box)

@@ -18,6 +18,7 @@ import numpy
 
 from openmm import unit
 
+from . import _units
 from .openmmdensity import CustomDensityForce, findCustomDensityForces
 
 __all__ = ["DensityReporter", "InertiaReporter", "inertiaMoments"]
@@ -117,9 +118,7 @@ def inertiaMoments(positions, masses=None):
     positions: an (N, 3) array (nm) or a Quantity; masses: N weights (default: equal).
     Averages are mass-weighted: <x^2> = sum_i m_i (x_i - X)^2 / sum_i m_i, X the centre of
     mass."""
-    if unit.is_quantity(positions):
-        positions = positions.value_in_unit(unit.nanometer)
-    xyz = numpy.asarray(positions, dtype=float)
+    xyz = numpy.asarray(_units.positions_nm(positions), dtype=float)
     if masses is None:
         weights = numpy.ones(len(xyz))
     else:

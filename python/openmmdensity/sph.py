@@ -25,6 +25,7 @@ import numpy
 import openmm
 from openmm import app, unit
 
+from . import _units
 from .openmmdensity import CustomDensityForce
 
 __all__ = ["KERNEL_NAMES", "LATTICE_SPACING", "kernel", "hexagonalPatchSize",
@@ -174,9 +175,7 @@ def paperModel(rings=None, positions=None, kernel="lucy2d", h=5.0, epsilon=1.0, 
     if positions is None:
         xyz = hexagonalPatch(rings)
     else:
-        if unit.is_quantity(positions):
-            positions = positions.value_in_unit(unit.nanometer)
-        xyz = numpy.array([[float(c) for c in p] for p in positions], dtype=float)
+        xyz = numpy.array([[float(c) for c in p] for p in _units.positions_nm(positions)], dtype=float)
         if xyz.ndim != 2 or xyz.shape[1] != 3:
             raise ValueError("positions must be N x 3")
     system = openmm.System()

@@ -174,11 +174,11 @@ def test_periodic_minimum_image(platform):
 def test_cutoff_distance_with_units():
     force = CustomDensityForce()
     force.setCutoffDistance(1.25)
-    assert force.getCutoffDistance() == 1.25
+    assert force.getCutoffDistance() == 1.25 * unit.nanometer     # a Quantity, as OpenMM's getters
     force.setCutoffDistance(1.2 * unit.nanometer)
-    assert force.getCutoffDistance() == 1.2
+    assert force.getCutoffDistance() == 1.2 * unit.nanometer
     force.setCutoffDistance(9 * unit.angstrom)
-    assert force.getCutoffDistance() == pytest.approx(0.9, rel=1e-14)
+    assert force.getCutoffDistance().value_in_unit(unit.nanometer) == pytest.approx(0.9, rel=1e-14)
 
 
 def test_global_parameters_in_a_context_and_energy_derivative(platform):
@@ -306,7 +306,9 @@ def test_periodic_virial_trace_is_minus_the_volume_derivative(reference):
     assert -(energies[0] - energies[1]) / 2e-5 == pytest.approx(trace, rel=1e-6)
 
 
-def test_cast_and_isinstance():
+def _system_with_forces():
+    """A one-particle System holding an openmm.NonbondedForce (force 0) and a
+    CustomDensityForce (force 1, F = rho), and that CustomDensityForce."""
     system = openmm.System()
     system.addParticle(1.0)
     system.addForce(openmm.NonbondedForce())
@@ -314,10 +316,14 @@ def test_cast_and_isinstance():
     force.addParticle(0, 1.0)
     force.setEmbeddingFunction("rho")
     system.addForce(force)
+    return system, force
+
+
+def test_cast_and_isinstance():
+    system, force = _system_with_forces()
     plain = system.getForce(1)
     assert not isinstance(plain, CustomDensityForce)     # what openmm returns
     assert CustomDensityForce.isinstance(plain)
-    assert openmmdensity.isCustomDensityForce(plain)
     assert not CustomDensityForce.isinstance(system.getForce(0))
     assert not CustomDensityForce.isinstance("not a force")
     cast = CustomDensityForce.cast(plain)
@@ -325,7 +331,6 @@ def test_cast_and_isinstance():
     assert cast.getEmbeddingFunction() == "rho"
     cast.setEmbeddingFunction("2*rho")                   # the same C++ object
     assert force.getEmbeddingFunction() == "2*rho"
-    assert openmmdensity.asCustomDensityForce(plain).getNumParticles() == 1
     assert CustomDensityForce.cast(force) is force
     found = openmmdensity.findCustomDensityForces(system)
     assert len(found) == 1 and found[0].getEmbeddingFunction() == "2*rho"
@@ -333,6 +338,24 @@ def test_cast_and_isinstance():
         CustomDensityForce.cast(system.getForce(0))
     with pytest.raises(TypeError):
         CustomDensityForce.cast(42)
+
+
+def test_old_cast_functions_are_deprecated():
+    # CustomDensityForce.cast / .isinstance are the one way; the old names still work but warn.
+    system, _ = _system_with_forces()
+    with pytest.warns(DeprecationWarning, match=r"CustomDensityForce\.cast\(force\)"):
+        assert openmmdensity.asCustomDensityForce(system.getForce(1)).getNumParticles() == 1
+    with pytest.warns(DeprecationWarning, match=r"CustomDensityForce\.isinstance\(force\)"):
+        assert openmmdensity.isCustomDensityForce(system.getForce(1))
+    assert "asCustomDensityForce" not in openmmdensity.__all__
+
+
+def test_openmm_forces_come_back_from_get_force_untouched():
+    # The keep-alive that makes cast(deserialize(xml).getForce(0)) safe applies to our force
+    # only: OpenMM's own forces come back from System.getForce exactly as OpenMM returns them.
+    system, _ = _system_with_forces()
+    assert not hasattr(system.getForce(0), "_openmmdensity_owner")
+    assert system.getForce(1)._openmmdensity_owner is system
 
 
 def test_copy_deepcopy_and_pickle_are_independent():

@@ -136,7 +136,7 @@ def test_copper_topology_matches_lammps():
     assert abs(system.getParticleMass(0).value_in_unit(unit.dalton) - 63.55) < 1e-12
     box = system.getDefaultPeriodicBoxVectors()
     assert abs(box[0][0].value_in_unit(unit.nanometer) - L / 10) < 1e-12
-    force = openmmdensity.asCustomDensityForce(system.getForce(0))
+    force = openmmdensity.CustomDensityForce.cast(system.getForce(0))
     assert force.getNonbondedMethod() == openmmdensity.CustomDensityForce.CutoffPeriodic
     lammps = run_lammps(x, [0] * len(x), L, "eam", ["1 1 " + potential_path("Cu_u3.eam")], 1)
     assert_parity(lammps, system, x)
@@ -219,7 +219,7 @@ def test_xml_round_trip():
     symbols = ["Al" if i % 3 == 0 else "Fe" for i in range(len(x))]
     system = fs.createSystem(topology_of(symbols, L))
     copy = openmm.XmlSerializer.deserialize(openmm.XmlSerializer.serialize(system))
-    force = openmmdensity.asCustomDensityForce(copy.getForce(0))
+    force = openmmdensity.CustomDensityForce.cast(copy.getForce(0))
     assert eam.LammpsSplineFunction.cast(force.getTabulatedFunction(0)) is not None
     _, e1, f1 = openmm_state(system, x)
     _, e2, f2 = openmm_state(copy, x)

@@ -59,7 +59,7 @@ def test_cutoff_given_in_energy_units():
         force.setCutoffDistance("far")
     with pytest.raises(openmm.OpenMMException, match="positive"):
         force.setCutoffDistance(-1.0 * unit.nanometer)
-    assert force.getCutoffDistance() == 1.0            # unchanged by the failures
+    assert force.getCutoffDistance() == 1.0 * unit.nanometer   # unchanged by the failures
 
 
 def test_wrong_particle_count(reference):

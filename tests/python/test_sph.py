@@ -105,7 +105,7 @@ def test_paper_model_options():
     assert force.getPairFunction() == "eps*monaghan2d(r, 1)"
     assert force.getGlobalParameterDefaultValue(0) == 0.125
     assert not force.getIncludeSelfDensity()
-    assert force.getCutoffDistance() == 4.0
+    assert force.getCutoffDistance() == 4.0 * unit.nanometer
     assert force.getNonbondedMethod() == CustomDensityForce.CutoffNonPeriodic
     assert len(positions) == 19
 
