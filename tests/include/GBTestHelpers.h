@@ -506,6 +506,23 @@ inline std::unique_ptr<Simulation> makeSimulation(DensityPlugin::CustomDensityFo
     return sim;
 }
 
+/** A Simulation of the two-type model with random types and weights (randomTypesAndWeights,
+ * from random) for the positions, self density as given, the nonbonded method, on the named
+ * platform; type and m receive the types and weights. */
+inline std::unique_ptr<Simulation> makeTwoTypeSimulation(const TwoTypeModel& model, bool includeSelf,
+                                                         DensityPlugin::CustomDensityForce::NonbondedMethod method,
+                                                         Random& random, const std::vector<Vec3>& positions,
+                                                         std::vector<int>& type, std::vector<double>& m,
+                                                         const std::string& platform, const Vec3* box = NULL) {
+    randomTypesAndWeights(random, positions.size(), type, m);
+    DensityPlugin::CustomDensityForce* force = new DensityPlugin::CustomDensityForce();
+    model.configure(*force, includeSelf);
+    force->setNonbondedMethod(method);
+    for (size_t i = 0; i < positions.size(); i++)
+        force->addParticle(type[i], m[i]);
+    return makeSimulation(force, positions, platform, box);
+}
+
 struct EnergyForces {
     double energy;
     std::vector<Vec3> forces;

@@ -90,8 +90,29 @@ static double evaluate(Setup& setup, const string& platformName) {
     return state.getPotentialEnergy();
 }
 
+/** expectError for one change to the valid Setup (its particles added after the change): a
+ * Context on the platform is made and evaluated. */
+static void expectSetupError(const string& platformName, function<void(Setup&)> change, const vector<vector<string> >& groups,
+                             const string& what) {
+    expectError([&]() {
+        Setup setup;
+        change(setup);
+        setup.addParticles();
+        evaluate(setup, platformName);
+    }, groups, what + " (" + platformName + ")");
+}
+
+/** The words a message about a bad support radius h of a built-in kernel must contain. */
+static const vector<vector<string> > BadSupportRadius = {
+    {"h =", "h=", " h ", "support radius", "h must", "(r, h)", "(r,h)"},
+    {"positive", "> 0", ">0", "non-positive", "nonpositive", "negative", "zero", "invalid"}};
+
+/** The words a message about an unknown variable must contain (and the variable, in one of its quotings). */
+static vector<vector<string> > unknownVariable(const string& name) {
+    return {{"unknown", "undefined", "unrecognized", "not defined"}, {"'" + name + "'", "\"" + name + "\"", " " + name + " ", "variable " + name}};
+}
+
 static void testExpressions(const string& platformName) {
-    string where = " (" + platformName + ")";
     // A valid setup works (so that the failures below are caused by what each changes).
     {
         Setup setup;
@@ -99,42 +120,21 @@ static void testExpressions(const string& platformName) {
         double e = evaluate(setup, platformName);
         ASSERT(std::isfinite(e));
     }
-    expectError([&]() {
-        Setup setup;
-        setup.force->setEmbeddingFunction("(rho-1");
-        setup.addParticles();
-        evaluate(setup, platformName);
-    }, {{"parse", "syntax", "parenthes"}, {"(rho-1", "embedding"}}, "syntax error in the embedding function" + where);
-    expectError([&]() {
-        Setup setup;
-        setup.force->setDensityFunction("lucy3d(r,1.5)*");
-        setup.addParticles();
-        evaluate(setup, platformName);
-    }, {{"parse", "syntax", "unexpected"}, {"lucy3d(r,1.5)*", "density"}}, "syntax error in the density function" + where);
-    expectError([&]() {
-        Setup setup;
-        setup.force->setEmbeddingFunction("rho*q");
-        setup.addParticles();
-        evaluate(setup, platformName);
-    }, {{"unknown", "undefined", "unrecognized", "not defined"}, {"'q'", "\"q\"", " q ", "variable q"}}, "unknown variable q in the embedding function" + where);
-    expectError([&]() {
-        Setup setup;
-        setup.force->setDensityFunction("lucy3d(r,1.5)*rho");  // rho is the embedding function's variable only
-        setup.addParticles();
-        evaluate(setup, platformName);
-    }, {{"unknown", "undefined", "unrecognized", "not defined"}, {"'rho'", "\"rho\"", " rho ", "variable rho"}, {"density"}}, "rho in the density function" + where);
-    expectError([&]() {
-        Setup setup;
-        setup.force->setPairFunction("exp(-r/sigma)");
-        setup.addParticles();
-        evaluate(setup, platformName);
-    }, {{"unknown", "undefined", "unrecognized", "not defined"}, {"sigma"}}, "unknown variable sigma in the pair function" + where);
-    expectError([&]() {
-        Setup setup;
-        setup.force->setDensityFunction("nosuchfunction(r)");
-        setup.addParticles();
-        evaluate(setup, platformName);
-    }, {{"nosuchfunction"}}, "unknown function" + where);
+    expectSetupError(platformName, [](Setup& s) { s.force->setEmbeddingFunction("(rho-1"); },
+                     {{"parse", "syntax", "parenthes"}, {"(rho-1", "embedding"}}, "syntax error in the embedding function");
+    expectSetupError(platformName, [](Setup& s) { s.force->setDensityFunction("lucy3d(r,1.5)*"); },
+                     {{"parse", "syntax", "unexpected"}, {"lucy3d(r,1.5)*", "density"}}, "syntax error in the density function");
+    expectSetupError(platformName, [](Setup& s) { s.force->setEmbeddingFunction("rho*q"); }, unknownVariable("q"),
+                     "unknown variable q in the embedding function");
+    // rho is the embedding function's variable only.
+    vector<vector<string> > rhoInDensity = unknownVariable("rho");
+    rhoInDensity.push_back({"density"});
+    expectSetupError(platformName, [](Setup& s) { s.force->setDensityFunction("lucy3d(r,1.5)*rho"); }, rhoInDensity,
+                     "rho in the density function");
+    expectSetupError(platformName, [](Setup& s) { s.force->setPairFunction("exp(-r/sigma)"); },
+                     {{"unknown", "undefined", "unrecognized", "not defined"}, {"sigma"}}, "unknown variable sigma in the pair function");
+    expectSetupError(platformName, [](Setup& s) { s.force->setDensityFunction("nosuchfunction(r)"); }, {{"nosuchfunction"}},
+                     "unknown function");
 }
 
 static void testTypes(const string& platformName) {
@@ -177,14 +177,11 @@ static void testTypes(const string& platformName) {
 
 static void testGeometry(const string& platformName) {
     string where = " (" + platformName + ")";
-    expectError([&]() {
-        Setup setup;
-        setup.addParticles();
-        setup.system.setDefaultPeriodicBoxVectors(Vec3(4, 0, 0), Vec3(0, 4, 0), Vec3(0, 0, 4));
-        setup.force->setNonbondedMethod(CustomDensityForce::CutoffPeriodic);
-        setup.force->setCutoffDistance(2.5);
-        evaluate(setup, platformName);
-    }, {{"cutoff"}, {"box"}}, "cutoff 2.5 above half the box 4" + where);
+    expectSetupError(platformName, [](Setup& s) {
+        s.system.setDefaultPeriodicBoxVectors(Vec3(4, 0, 0), Vec3(0, 4, 0), Vec3(0, 0, 4));
+        s.force->setNonbondedMethod(CustomDensityForce::CutoffPeriodic);
+        s.force->setCutoffDistance(2.5);
+    }, {{"cutoff"}, {"box"}}, "cutoff 2.5 above half the box 4");
     // The box made too small in a running Context.
     expectError([&]() {
         Setup setup;
@@ -236,16 +233,11 @@ static void testGeometry(const string& platformName) {
 static void testKernelArguments(const string& platformName) {
     string where = " (" + platformName + ")";
     const double badValues[] = {0.0, -1.0};
-    for (double hh : badValues) {
-        expectError([&]() {
-            Setup setup;
-            setup.force->addGlobalParameter("hh", hh);
-            setup.force->setDensityFunction("lucy2d(r,hh)");
-            setup.addParticles();
-            evaluate(setup, platformName);
-        }, {{"h =", "h=", " h ", "support radius", "h must", "(r, h)", "(r,h)"}, {"positive", "> 0", ">0", "non-positive", "nonpositive", "negative", "zero", "invalid"}},
-        "lucy2d(r,hh) with hh = " + to_string(hh) + where);
-    }
+    for (double hh : badValues)
+        expectSetupError(platformName, [hh](Setup& s) {
+            s.force->addGlobalParameter("hh", hh);
+            s.force->setDensityFunction("lucy2d(r,hh)");
+        }, BadSupportRadius, "lucy2d(r,hh) with hh = " + to_string(hh));
     // Set to a bad value in a running Context.
     expectError([&]() {
         Setup setup;
@@ -258,16 +250,10 @@ static void testKernelArguments(const string& platformName) {
         context.getState(State::Energy);
         context.setParameter("hh", -0.5);
         context.getState(State::Energy | State::Forces);
-    }, {{"h =", "h=", " h ", "support radius", "h must", "(r, h)", "(r,h)"}, {"positive", "> 0", ">0", "non-positive", "nonpositive", "negative", "zero", "invalid"}},
-    "wendland3d(r,hh) after setParameter(hh, -0.5)" + where);
+    }, BadSupportRadius, "wendland3d(r,hh) after setParameter(hh, -0.5)" + where);
     // A literal non-positive h.
-    expectError([&]() {
-        Setup setup;
-        setup.force->setPairFunction("monaghan3d(r,0)");
-        setup.addParticles();
-        evaluate(setup, platformName);
-    }, {{"h =", "h=", " h ", "support radius", "h must", "(r, h)", "(r,h)"}, {"positive", "> 0", ">0", "non-positive", "nonpositive", "negative", "zero", "invalid"}},
-    "monaghan3d(r,0) in the pair function" + where);
+    expectSetupError(platformName, [](Setup& s) { s.force->setPairFunction("monaghan3d(r,0)"); }, BadSupportRadius,
+                     "monaghan3d(r,0) in the pair function");
 }
 
 static void testArguments(const string& platformName) {
@@ -276,38 +262,30 @@ static void testArguments(const string& platformName) {
         VerletIntegrator integrator(0.001);
         Context context(system, integrator, Platform::getPlatformByName(platformName));
     };
-    expectError([&]() {
-        System system;
-        system.addParticle(1.0);
-        CustomDensityForce* force = new CustomDensityForce();
-        system.addForce(force);
-        force->setEmbeddingFunction("rho");
-        force->setDensityFunction("lucy3d(r,1)");
-        force->addParticle(-1, 1.0);
-        contextOf(system);
-    }, {{"type"}, {"-1"}}, "addParticle with type -1");
-    expectError([&]() {
-        System system;
-        system.addParticle(1.0);
-        CustomDensityForce* force = new CustomDensityForce();
-        system.addForce(force);
-        force->setEmbeddingFunction("rho");
-        force->setDensityFunction("lucy3d(r,1)");
-        force->addParticle(0, 1.0);
-        force->setParticleParameters(0, -2, 1.0);
-        contextOf(system);
+    // One particle, F = rho, f = lucy3d(r,1), changed by change (which adds the particle),
+    // then a Context made.
+    auto expectForceError = [&](function<void(CustomDensityForce&)> change, const vector<vector<string> >& groups,
+                                const string& what) {
+        expectError([&]() {
+            System system;
+            system.addParticle(1.0);
+            CustomDensityForce* force = new CustomDensityForce();
+            system.addForce(force);
+            force->setEmbeddingFunction("rho");
+            force->setDensityFunction("lucy3d(r,1)");
+            change(*force);
+            contextOf(system);
+        }, groups, what);
+    };
+    expectForceError([](CustomDensityForce& f) { f.addParticle(-1, 1.0); }, {{"type"}, {"-1"}}, "addParticle with type -1");
+    expectForceError([](CustomDensityForce& f) {
+        f.addParticle(0, 1.0);
+        f.setParticleParameters(0, -2, 1.0);
     }, {{"type"}, {"-2"}}, "setParticleParameters with type -2");
-    expectError([&]() {
-        System system;
-        system.addParticle(1.0);
-        CustomDensityForce* force = new CustomDensityForce();
-        system.addForce(force);
-        force->setEmbeddingFunction("rho");
-        force->setDensityFunction("lucy3d(r,1)");
-        force->addParticle(0, 1.0);
-        force->setNonbondedMethod(CustomDensityForce::CutoffNonPeriodic);
-        force->setCutoffDistance(-1.0);
-        contextOf(system);
+    expectForceError([](CustomDensityForce& f) {
+        f.addParticle(0, 1.0);
+        f.setNonbondedMethod(CustomDensityForce::CutoffNonPeriodic);
+        f.setCutoffDistance(-1.0);
     }, {{"cutoff"}, {"positive", "negative", "-1"}}, "negative cutoff");
     expectError([]() {
         CustomDensityForce force;

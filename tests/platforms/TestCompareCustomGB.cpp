@@ -99,7 +99,7 @@ static void test2DModel(const string& platform, CustomDensityForce::NonbondedMet
     Tolerances tol = tolerances(platform);
     checkRelative(ours.energy, expected.energy, tol.energy, what + ": energy vs direct sum");
     checkForces(ours.forces, expected.forces, tol.force, what + ": forces vs direct sum");
-    checkVector(force->getDensities(*sim->context), expected.rho, tol.energy, what + ": densities");
+    checkVector(sim->force->getDensities(*sim->context), expected.rho, tol.energy, what + ": densities");
     for (int i = 0; i < n; i++)
         if (ours.forces[i][2] != 0.0)
             fail(what + ": nonzero z force " + number(ours.forces[i][2]) + " on particle " + to_string(i) + " of a planar system");
@@ -144,14 +144,8 @@ static void testTwoTypePeriodic(const string& platform, bool includeSelf, bool h
     vector<Vec3> positions = randomPoints(random, n, box, 0, 0.3);
     vector<int> type;
     vector<double> m;
-    randomTypesAndWeights(random, n, type, m);
-
-    CustomDensityForce* force = new CustomDensityForce();
-    model.configure(*force, includeSelf);
-    force->setNonbondedMethod(CustomDensityForce::CutoffPeriodic);
-    for (int i = 0; i < n; i++)
-        force->addParticle(type[i], m[i]);
-    unique_ptr<Simulation> sim = makeSimulation(force, positions, platform, box);
+    unique_ptr<Simulation> sim =
+        makeTwoTypeSimulation(model, includeSelf, CustomDensityForce::CutoffPeriodic, random, positions, type, m, platform, box);
     EnergyForces ours = evaluate(*sim->context);
 
     EnergyForces reference = runCustomGB(twoTypeCustomGB(model, includeSelf, type, m), positions, box);
@@ -164,7 +158,7 @@ static void testTwoTypePeriodic(const string& platform, bool includeSelf, bool h
     Tolerances tol = tolerances(platform);
     checkRelative(ours.energy, expected.energy, tol.energy, what + ": energy vs direct sum");
     checkForces(ours.forces, expected.forces, tol.force, what + ": forces vs direct sum");
-    checkVector(force->getDensities(*sim->context), expected.rho, tol.energy, what + ": densities");
+    checkVector(sim->force->getDensities(*sim->context), expected.rho, tol.energy, what + ": densities");
 }
 
 /* A large non-periodic 3D cluster (many neighbour-list cells) of the two-type model. */
@@ -178,13 +172,8 @@ static void testTwoTypeLargeCluster(const string& platform) {
         p += Vec3(-3.3, 17.2, 2.9);   // off the origin
     vector<int> type;
     vector<double> m;
-    randomTypesAndWeights(random, n, type, m);
-    CustomDensityForce* force = new CustomDensityForce();
-    model.configure(*force, true);
-    force->setNonbondedMethod(CustomDensityForce::CutoffNonPeriodic);
-    for (int i = 0; i < n; i++)
-        force->addParticle(type[i], m[i]);
-    unique_ptr<Simulation> sim = makeSimulation(force, positions, platform);
+    unique_ptr<Simulation> sim =
+        makeTwoTypeSimulation(model, true, CustomDensityForce::CutoffNonPeriodic, random, positions, type, m, platform);
     EnergyForces ours = evaluate(*sim->context);
     EnergyForces reference = runCustomGB(twoTypeCustomGB(model, true, type, m, false), positions, NULL);
     compare(ours, reference, platform, what + " vs CustomGBForce");

@@ -107,13 +107,8 @@ static void testTwoType(const string& platform, bool includeSelf, bool triclinic
     vector<Vec3> positions = randomPoints(random, n, box, 0, 0.3);
     vector<int> type;
     vector<double> m;
-    randomTypesAndWeights(random, n, type, m);
-    CustomDensityForce* force = new CustomDensityForce();
-    model.configure(*force, includeSelf);
-    force->setNonbondedMethod(CustomDensityForce::CutoffPeriodic);
-    for (int i = 0; i < n; i++)
-        force->addParticle(type[i], m[i]);
-    unique_ptr<Simulation> sim = makeSimulation(force, positions, platform, box);
+    unique_ptr<Simulation> sim =
+        makeTwoTypeSimulation(model, includeSelf, CustomDensityForce::CutoffPeriodic, random, positions, type, m, platform, box);
     // quartic3d and (1-r)^2 step(1-r) are only C1: second-order stencil, small step
     double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, allParticles(n), 1e-6, 2, 3, 1, what);
     cout << what << ": worst FD error " << worst << endl;
