@@ -13,7 +13,8 @@ For two models,
 
 it first checks that the energies agree (our CPU kernel against our Reference kernel, OpenMM's
 CustomGBForce written for the same model, and LAMMPS), then times, in this one run and on this
-machine: our CPU kernel with 1 and 2 threads, our Reference kernel, OpenMM's CustomGBForce on
+machine: our CPU kernel with 1 and 2 threads on its Verlet half list and with 1 thread on its
+cluster pairs (OPENMM_DENSITY_CPU_CLUSTERS=1, platforms/cpu/src/CpuClusterPairs.h), our Reference kernel, OpenMM's CustomGBForce on
 OpenMM's CPU platform (1 thread) and LAMMPS (`lmp`, eam/opt or eam/alloy/opt, 1 process, 1
 thread).  It prints microseconds per particle-step, the ratios, and peak memory per atom, as a
 Markdown table (also written to --output, default benchmarks/output/results.md).
@@ -206,6 +207,10 @@ def run_worker(spec, build_dir):
                           kernel_bytes_per_atom=float(info.get("memoryBytes", "nan")) / n,
                           tables=info.get("tables", ""), isa=info.get("isa", ""),
                           list_builds=info.get("listBuilds", ""),
+                          pair_structure=info.get("pairStructure", ""),
+                          cluster_width=info.get("clusterWidth", ""),
+                          cluster_lanes=float(info.get("clusterLanes", "nan")),
+                          cluster_lanes_within=float(info.get("clusterLanesWithinCutoff", "nan")),
                           pairs_per_atom=(float(info.get("listEntries", "nan")) - float(info.get("listPadding", "nan"))) / n)))
 
 
@@ -214,6 +219,8 @@ def worker(spec, build_dir, timeout=1800):
     if build_dir:
         command += ["--build-dir", build_dir]
     env = dict(os.environ, OMP_NUM_THREADS="1")
+    if "clusters" in spec:  # the CPU kernel's pair structure: 1 cluster pairs, 0 Verlet half list
+        env["OPENMM_DENSITY_CPU_CLUSTERS"] = str(spec["clusters"])
     out = subprocess.run(command, capture_output=True, text=True, env=env, timeout=timeout)
     if out.returncode != 0:
         raise RuntimeError("worker %s failed:\n%s\n%s" % (spec, out.stdout, out.stderr))
@@ -321,6 +328,7 @@ def main():
     parser.add_argument("--build-dir", help="a build tree of openmm-density (its python/ folder is used)")
     parser.add_argument("--quick", action="store_true", help="fewer steps and no 256000-atom system")
     parser.add_argument("--output", default=os.path.join(HERE, "output", "results.md"))
+    parser.add_argument("--cases", help="comma-separated subset of drop, cu10, cu20, cu40 (default: all)")
     parser.add_argument("--worker", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
@@ -337,6 +345,9 @@ def main():
              ("cu", 40, 30, 1, 1, 30)]
     if args.quick:
         cases = [(m, c, max(1, s // 4), max(1, g // 4), max(1, r // 2), max(1, l // 4)) for m, c, s, g, r, l in cases[:3]]
+    if args.cases:
+        wanted = args.cases.split(",")
+        cases = [case for case in cases if (case[0] if case[1] is None else "%s%d" % case[:2]) in wanted]
     rows, notes = [], []
     workdir = tempfile.mkdtemp(prefix="bench_cpu_")
     for model, cells, steps, gb_steps, ref_steps, lmp_steps in cases:
@@ -345,8 +356,9 @@ def main():
         label = "2D Lucy drop" if model == "drop" else "Cu FCC"
         print("== %s, N = %d" % (label, n), flush=True)
         spec = dict(model=model, cells=cells)
-        cpu1 = worker(dict(spec, engine="cpu", threads=1, steps=steps, repeats=5), args.build_dir)
-        cpu2 = worker(dict(spec, engine="cpu", threads=2, steps=steps, repeats=5), args.build_dir)
+        cpu1 = worker(dict(spec, engine="cpu", threads=1, steps=steps, repeats=5, clusters=0), args.build_dir)
+        cpu2 = worker(dict(spec, engine="cpu", threads=2, steps=steps, repeats=5, clusters=0), args.build_dir)
+        cluster1 = worker(dict(spec, engine="cpu", threads=1, steps=steps, repeats=5, clusters=1), args.build_dir)
         ref = worker(dict(spec, engine="reference", steps=ref_steps, repeats=1), args.build_dir)
         gb = worker(dict(spec, engine="gb", threads=1, steps=gb_steps, repeats=1), args.build_dir)
         skins = [0.5, 1.0] * 2 if model == "drop" else [0.5, 1.0, 2.0] * 2   # each twice: the best of two
@@ -355,12 +367,14 @@ def main():
         lmp_skin = skins[lammps.index(min(lammps, key=lambda x: x[1]))]
         # Energies at the starting configuration.
         checks = dict(reference=relative(cpu1["energy"], ref["energy"]), gb=relative(cpu1["energy"], gb["energy"]),
+                      cluster=relative(cluster1["energy"], ref["energy"]),
                       lammps=relative(cpu1["energy"], lmp_energy))
         print("   energy: CPU kernel %.12g kJ/mol; relative difference to Reference kernel %.2e, to CustomGBForce "
               "(CPU platform) %.2e, to LAMMPS %s %.2e" % (cpu1["energy"], checks["reference"], checks["gb"], lmp_style,
                                                            checks["lammps"]), flush=True)
-        if checks["reference"] > 1e-8:
-            raise SystemExit("the CPU and Reference kernels disagree: relative energy difference %.3g" % checks["reference"])
+        if checks["reference"] > 1e-8 or checks["cluster"] > 1e-8:
+            raise SystemExit("the CPU and Reference kernels disagree: relative energy difference %.3g (half list), %.3g "
+                             "(cluster pairs)" % (checks["reference"], checks["cluster"]))
         if checks["gb"] > 1e-5 or checks["lammps"] > 1e-4:
             notes.append("%s N=%d: energies differ more than expected (CustomGBForce %.2e, LAMMPS %.2e)"
                          % (label, n, checks["gb"], checks["lammps"]))
@@ -372,23 +386,32 @@ def main():
               % (cpu1["isa"], cpu1["tables"], cpu1["list_builds"], cpu1["pairs_per_atom"],
                  1000 * cpu1["us"] / cpu1["pairs_per_atom"], cpu1["memory_per_atom"], cpu1["kernel_bytes_per_atom"]),
               flush=True)
-        rows.append(dict(label=label, n=n, cpu1=cpu1, cpu2=cpu2, ref=ref, gb=gb, lmp_us=lmp_us, lmp_style=lmp_style,
+        masked = 1.0 - cluster1["cluster_lanes_within"] / cluster1["cluster_lanes"]
+        print("   cluster pairs (%s, clusters of %s): %.3f us/particle-step (%.2fx the half list); %.0f%% of the lanes "
+              "masked (beyond the cutoff, unlisted or padding); energy vs Reference %.1e; memory %.0f bytes/atom "
+              "(kernel's own %.0f)" % (cluster1["isa"], cluster1["cluster_width"], cluster1["us"], cpu1["us"] / cluster1["us"],
+                                       100 * masked, checks["cluster"], cluster1["memory_per_atom"],
+                                       cluster1["kernel_bytes_per_atom"]), flush=True)
+        rows.append(dict(label=label, n=n, cpu1=cpu1, cpu2=cpu2, cluster1=cluster1, masked=masked, ref=ref, gb=gb, lmp_us=lmp_us, lmp_style=lmp_style,
                          lmp_skin=lmp_skin, checks=checks))
     shutil.rmtree(workdir, ignore_errors=True)
 
     lines = ["Machine: " + machine_description(), "",
              "| model | N | CPU kernel 1 thread | 2 threads | Reference kernel | CustomGBForce (CPU, 1 thread) | LAMMPS (1 core) "
-             "| GB / ours | LAMMPS / ours | Reference / ours | ns per listed pair | memory / atom | energy vs Reference, GB, LAMMPS |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| GB / ours | LAMMPS / ours | Reference / ours | ns per listed pair | memory / atom | energy vs Reference, GB, LAMMPS "
+             "| cluster pairs 1 thread | GB / clusters | LAMMPS / clusters | masked lanes | cluster memory / atom |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         c = r["cpu1"]["us"]
         lines.append("| %s | %d | %.3f | %.3f | %.2f | %.2f | %.3f (%s, skin %g) | %.1fx | %.2fx | %.1fx | %.1f | %.0f B (kernel %.0f B) "
-                     "| %.0e, %.0e, %.0e |" % (
+                     "| %.0e, %.0e, %.0e | %.3f | %.1fx | %.2fx | %.0f%% | %.0f B (kernel %.0f B) |" % (
                          r["label"], r["n"], c, r["cpu2"]["us"], r["ref"]["us"], r["gb"]["us"], r["lmp_us"], r["lmp_style"],
                          r["lmp_skin"], r["gb"]["us"] / c, r["lmp_us"] / c, r["ref"]["us"] / c,
                          1000 * c / r["cpu1"]["pairs_per_atom"], r["cpu1"]["memory_per_atom"],
                          r["cpu1"]["kernel_bytes_per_atom"], r["checks"]["reference"], r["checks"]["gb"],
-                         r["checks"]["lammps"]))
+                         r["checks"]["lammps"], r["cluster1"]["us"], r["gb"]["us"] / r["cluster1"]["us"],
+                         r["lmp_us"] / r["cluster1"]["us"], 100 * r["masked"], r["cluster1"]["memory_per_atom"],
+                         r["cluster1"]["kernel_bytes_per_atom"]))
     cu = [r for r in rows if r["label"] == "Cu FCC"]
     if len(cu) >= 2:
         costs = [r["cpu1"]["us"] for r in cu]
@@ -399,7 +422,9 @@ def main():
               "ns per listed pair: the CPU kernel's time per step divided by the pairs in its neighbour list (within "
               "cutoff + skin, one way), 1 thread.  Memory: growth of the process's peak resident set from before the "
               "Context was made to after the timed steps, per atom (the kernel's own buffers in parentheses).  LAMMPS: "
-              "the fastest of the neighbour skins tried."]
+              "the fastest of the neighbour skins tried.  Cluster pairs: the same kernel with both passes on its cluster-pair "
+              "structure (1 thread); masked lanes: the share of the cluster pairs' lanes (width^2 each) that the density "
+              "pass found outside the cutoff (or not listed, or padding)."]
     lines += [""] + ["Note: " + note for note in notes]
     text = "\n".join(lines) + "\n"
     print()

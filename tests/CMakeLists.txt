@@ -111,6 +111,47 @@ foreach(source ${SINGLE_TEST_SOURCES})
     density_test_labels(${name} ${name})
 endforeach()
 
+# The CPU kernel's cluster pairs (issue 13): every CPU test body again with both passes forced
+# onto them (OPENMM_DENSITY_CPU_CLUSTERS=1), as TestCpuClusterX (X the behaviour, or the rest of
+# a TestCpuX name); bodies that loop over the instruction sets (TestCpuAdversarial, ...) run them
+# on each.  Labelled as the half-list row it repeats, plus "cluster".
+if(TARGET OpenMMDensityCPU)
+    set(CLUSTER_TEST_ROWS)
+    foreach(source ${PLATFORM_TEST_SOURCES})
+        get_filename_component(name ${source} NAME_WE)
+        string(REGEX REPLACE "^Test" "" behaviour ${name})
+        list(APPEND CLUSTER_TEST_ROWS "${name}|${behaviour}|CPU|TestCpu${behaviour}")
+    endforeach()
+    foreach(source ${SINGLE_TEST_SOURCES})
+        get_filename_component(name ${source} NAME_WE)
+        string(REGEX REPLACE "^TestCpu" "" rest ${name})
+        if(NOT rest STREQUAL name AND NOT rest MATCHES "^(ClusterPairs|Soak)$")
+            list(APPEND CLUSTER_TEST_ROWS "${name}|${rest}||${name}")
+        endif()
+    endforeach()
+    foreach(row ${CLUSTER_TEST_ROWS})
+        string(REPLACE "|" ";" fields "${row}")
+        list(GET fields 0 executable)
+        list(GET fields 1 behaviour)
+        list(GET fields 2 platform)
+        list(GET fields 3 original)
+        set(test TestCpuCluster${behaviour})
+        if(platform)
+            add_test(NAME ${test} COMMAND ${executable} ${platform})
+        else()
+            add_test(NAME ${test} COMMAND ${executable})
+        endif()
+        set(labels cluster)
+        if(NOT original IN_LIST DENSITY_SLOW_TESTS)
+            list(APPEND labels fast)
+        endif()
+        if(behaviour MATCHES "^EAM(Lammps|CopperProperties)")
+            list(APPEND labels lammps)
+        endif()
+        set_tests_properties(${test} PROPERTIES LABELS "${labels}" ENVIRONMENT "OPENMM_DENSITY_CPU_CLUSTERS=1")
+    endforeach()
+endif()
+
 # Deserialization from a process that only loads our plugins: linked to OpenMM alone, with no
 # include path to our headers, so the proxy can come only from the plugins' dependency on
 # libOpenMMDensity (see OPENMM-ON-DEBIAN.md, "The serialization-proxy trap").

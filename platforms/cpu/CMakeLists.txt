@@ -19,7 +19,8 @@ endif()
 get_filename_component(OPENMM_CPU_LIBRARY_DIR "${OPENMM_CPU_LIBRARY}" DIRECTORY)
 message(STATUS "OpenMM CPU platform: ${OPENMM_CPU_LIBRARY}")
 
-set(CPU_PASS_SOURCES src/CpuDensityPassesGeneric.cpp src/CpuDensityPassesAvx2.cpp src/CpuDensityPassesAvx512.cpp)
+set(CPU_PASS_SOURCES src/CpuDensityPassesGeneric.cpp src/CpuDensityPassesAvx2.cpp src/CpuDensityPassesAvx512.cpp
+    src/CpuClusterPassesGeneric.cpp src/CpuClusterPassesAvx2.cpp src/CpuClusterPassesAvx512.cpp)
 file(GLOB CPU_SOURCES src/*.cpp)
 add_library(OpenMMDensityCPU SHARED ${CPU_SOURCES})
 target_include_directories(OpenMMDensityCPU PRIVATE include src ${CMAKE_SOURCE_DIR}/openmmapi/src "${OPENMM_CPU_INCLUDE_DIR}")
@@ -41,10 +42,11 @@ endif()
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(OpenMMDensityCPU PRIVATE -fno-math-errno -fopenmp-simd)
     if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-        set_source_files_properties(src/CpuDensityPassesGeneric.cpp PROPERTIES COMPILE_OPTIONS "${CPU_VECTOR_FLAGS}")
-        set_source_files_properties(src/CpuDensityPassesAvx2.cpp PROPERTIES
+        set_source_files_properties(src/CpuDensityPassesGeneric.cpp src/CpuClusterPassesGeneric.cpp PROPERTIES
+            COMPILE_OPTIONS "${CPU_VECTOR_FLAGS}")
+        set_source_files_properties(src/CpuDensityPassesAvx2.cpp src/CpuClusterPassesAvx2.cpp PROPERTIES
             COMPILE_OPTIONS "${CPU_VECTOR_FLAGS};-mavx2;-mfma;${CPU_GATHER_FLAGS}")
-        set_source_files_properties(src/CpuDensityPassesAvx512.cpp PROPERTIES
+        set_source_files_properties(src/CpuDensityPassesAvx512.cpp src/CpuClusterPassesAvx512.cpp PROPERTIES
             COMPILE_OPTIONS "${CPU_VECTOR_FLAGS};-mavx512f;-mavx512vl;-mavx512dq;-mfma;-mprefer-vector-width=512;${CPU_GATHER_FLAGS}")
         target_compile_definitions(OpenMMDensityCPU PRIVATE OPENMM_DENSITY_CPU_X86_VARIANTS)
     else()

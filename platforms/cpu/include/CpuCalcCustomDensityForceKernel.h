@@ -3,6 +3,7 @@
 
 /* The CustomDensityForce kernel of OpenMM's CPU platform. */
 
+#include "CpuClusterPairs.h"
 #include "CpuDensityBreakpoints.h"
 #include "CpuDensityNeighborList.h"
 #include "CpuDensityPasses.h"
@@ -49,8 +50,12 @@ namespace DensityPlugin {
  * A system with fewer than 20000 listed pairs per thread of the pool runs on the calling thread
  * alone (a visit of the pool costs more than such pair loops gain from it).
  *
+ * A second pair structure, cluster pairs (CpuClusterPairs.h), can carry both passes (not the
+ * virials, which stay on the half list); chooseClusters() decides after each list build.
+ *
  * Environment variables (for tests and comparisons): OPENMM_DENSITY_CPU_ISA (generic, avx2,
- * avx512, avx512-auto), OPENMM_DENSITY_CPU_TABLES=0 (every pair exactly),
+ * avx512, avx512-auto), OPENMM_DENSITY_CPU_CLUSTERS (1 or 0: cluster pairs or the half list,
+ * whatever chooseClusters() says), OPENMM_DENSITY_CPU_TABLES=0 (every pair exactly),
  * OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD (that 20000; 0: always every thread),
  * OPENMM_DENSITY_CPU_SKIN (the skin as a fraction of the cutoff), OPENMM_DENSITY_CPU_VERBOSE=1
  * (the table search on stderr).
@@ -132,6 +137,8 @@ private:
     bool chooseTeamSize();
     void setEmbeddingWeights();
     CpuDensity::Particles particleView() const;
+    /** After a list build: whether the passes run on the cluster pairs (the rule is in the .cpp). */
+    bool chooseClusters() const;
 
     OpenMM::CpuPlatform::PlatformData& cpuData;
     ThreadTeam team;             // the pool's threads, or the calling thread alone (small systems)
@@ -141,6 +148,10 @@ private:
     CpuDensityNeighborList list;
     DensityTables tables;  // f and phi
     CpuDensity::PassFunctions passes;
+    CpuClusterPairs clusters;                  // the second pair structure (CpuClusterPairs.h)
+    CpuDensity::ClusterFunctions clusterPasses;
+    int clusterSetting = -1;                   // OPENMM_DENSITY_CPU_CLUSTERS: 1 on, 0 off, -1 chooseClusters()
+    bool useClusters = false;                  // both passes (without virials) on the cluster pairs
     CustomDensityForce::NonbondedMethod method;
     double cutoff = 0, skin = 0;
     bool includeSelf = true;

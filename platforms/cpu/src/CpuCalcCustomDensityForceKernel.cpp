@@ -57,6 +57,7 @@ CpuCalcCustomDensityForceKernel::CpuCalcCustomDensityForceKernel(string name, co
     : CalcCustomDensityForceKernel(name, platform), cpuData(CpuPlatform::getPlatformData(context)),
       team(cpuData.threads) {
     passes = selectPassFunctions();
+    clusterPasses = selectClusterFunctions(passes.name);
 }
 
 CpuCalcCustomDensityForceKernel::~CpuCalcCustomDensityForceKernel() {
@@ -84,6 +85,22 @@ void CpuCalcCustomDensityForceKernel::getDiagnostics(ContextImpl& context, std::
         near += data.near.size();
     s << "listEntries=" << entries << "\nlistPadding=" << dummies << "\nlistSegments=" << segments
       << "\nlongestSegment=" << longest << "\nexactPairs=" << near << "\n";
+    // The cluster pairs: how many, and how full their lanes are (listed: bits of the half
+    // list's pairs; withinCutoff: lanes the last density pass found within the cutoff).
+    s << "pairStructure=" << (k.useClusters && k.clusters.isBuilt() ? "clusters" : "halfList") << "\n";
+    if (k.useClusters && k.clusters.isBuilt()) {
+        long clusterPairs = 0, listed = 0, within = 0;
+        for (const auto& data : k.clusters.getThreadClusters()) {
+            clusterPairs += data.pairs.size();
+            within += data.lanesWithinCutoff;
+            for (const auto& pair : data.pairs)
+                listed += __builtin_popcountll(pair.mask);
+        }
+        const int w = k.clusters.getWidth();
+        s << "clusterWidth=" << w << "\nclusters=" << k.clusters.getNumClusters() << "\nclusterPairs=" << clusterPairs
+          << "\nclusterLanes=" << clusterPairs * w * w << "\nclusterLanesListed=" << listed
+          << "\nclusterLanesWithinCutoff=" << within << "\n";
+    }
     if (k.useTables) {
         Tables t = k.tables.getTables();
         s << "intervals=" << t.n << "\nrlo=" << t.rlo << "\nerrorRatio=" << k.tables.getErrorRatio()
@@ -115,6 +132,10 @@ void CpuCalcCustomDensityForceKernel::initialize(const System& system, const Cus
     minPairsPerThread = 20000;
     if (environment("OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD") != NULL)
         minPairsPerThread = std::max(0L, std::atol(environment("OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD")));
+    // OPENMM_DENSITY_CPU_CLUSTERS=1 or 0 forces the cluster pairs on or off (else chooseClusters()).
+    clusterSetting = -1;
+    if (environment("OPENMM_DENSITY_CPU_CLUSTERS") != NULL)
+        clusterSetting = (string(environment("OPENMM_DENSITY_CPU_CLUSTERS")) == "0" ? 0 : 1);
     team.setSingle(false);
     threadData.clear();
     setTeamData();
@@ -245,6 +266,8 @@ void CpuCalcCustomDensityForceKernel::refreshParticles() {
         rank[order[k]] = k;
     }
     list.setWeights(sortedWeight);
+    if (useClusters)
+        clusters.setParticles(sortedWeight, sortedType);
     rho.resize(n);
     dFdrho.assign(n + 1, 0.0);
     size_t longest = 0;
@@ -266,6 +289,21 @@ void CpuCalcCustomDensityForceKernel::setTeamData() {
     for (size_t t = before; t < size; t++)
         threadData[t].expressions.reset(new DensityExpressions(*expressions));
     particlesChanged = true;
+}
+
+bool CpuCalcCustomDensityForceKernel::chooseClusters() const {
+    // The measured rule (benchmarks/README.md, "Cluster pairs"): the half list, always.  Both
+    // structures compute the half list's pairs from the same tables.  The cluster loops spend
+    // less per lane (no gather of positions, no scatter of forces; about a third of the half
+    // list's cost per pair with AVX2), but run width^2 lanes per cluster pair, and in the systems
+    // measured only 11-45% of them held a pair within the cutoff (Cu_u3 FCC: 18% with clusters
+    // of 4, 11% with 8; Hoover's drop: 45% and 31%), while the table rows are still read per
+    // lane: the half list was faster in each (Cu 32000 and the drop, 1 thread, every ISA).
+    // A model with many more neighbours per particle fills the lanes better:
+    // OPENMM_DENSITY_CPU_CLUSTERS=1 tries it.
+    if (clusterSetting >= 0)
+        return clusterSetting == 1;
+    return false;
 }
 
 bool CpuCalcCustomDensityForceKernel::chooseTeamSize() {
@@ -308,6 +346,11 @@ void CpuCalcCustomDensityForceKernel::prepare(ContextImpl& context) {
         numListBuilds++;
         if (chooseTeamSize())
             list.build(positions, box, cutoff + skin, allPairs, passes, team);  // for the new team
+        useClusters = !allPairs && chooseClusters();
+        if (useClusters)
+            clusters.build(list, clusterPasses, team);
+        else
+            clusters.invalidate();
         particlesChanged = true;
     }
     if (particlesChanged)
@@ -437,6 +480,8 @@ void CpuCalcCustomDensityForceKernel::exactPairForce(ThreadData& data, int i, in
 
 void CpuCalcCustomDensityForceKernel::beginEvaluation(ContextImpl& context) {
     prepare(context);
+    if (useClusters)
+        clusters.copyPositions(list, 0, 1);
     beginPasses();
 }
 
@@ -468,8 +513,11 @@ void CpuCalcCustomDensityForceKernel::densityThread(int thread) {
     std::fill(data.rho.begin() + threadList.low, data.rho.begin() + threadList.high, 0.0);
     data.near.clear();
     if (useTables) {
-        passes.density(currentParticles, currentTables, threadList.segments.data(), threadList.segments.size(),
-                       threadList.neighbors.data(), data.rho.data(), data.scratch.data(), data.near);
+        if (useClusters)
+            clusters.densityPass(thread, currentTables, data.rho.data(), data.near);
+        else
+            passes.density(currentParticles, currentTables, threadList.segments.data(), threadList.segments.size(),
+                           threadList.neighbors.data(), data.rho.data(), data.scratch.data(), data.near);
         for (const NearPair& pair : data.near) {
             double dx, dy, dz;
             nearSeparation(pair, dx, dy, dz);
@@ -509,6 +557,8 @@ void CpuCalcCustomDensityForceKernel::embeddingThread(int thread) {
         double energy;
         if (!embeddingTables.evaluate(type, sum, energy, dFdrho[k]))
             energy = data.expressions->embedding(type, sum, sortedWeight[k], dFdrho[k]);
+        if (useClusters)
+            clusters.setDFdrho(k, dFdrho[k]);
         if (!std::isfinite(energy) || !std::isfinite(dFdrho[k]))
             data.notFinite = true;
         data.energy += energy;
@@ -564,10 +614,13 @@ void CpuCalcCustomDensityForceKernel::forceThread(int thread, bool virial) {
         std::fill(data.virial.begin() + 6 * threadList.low, data.virial.begin() + 6 * threadList.high, 0.0);
     }
     data.pairEnergy = 0.0;
-    if (useTables) {
+    if (useTables && useClusters && !virial)
+        data.pairEnergy = clusters.forcePass(thread, currentTables, data.force.data());
+    else if (useTables)
         data.pairEnergy = passes.force(currentParticles, currentTables, threadList.segments.data(), threadList.segments.size(),
                                        threadList.neighbors.data(), dFdrho.data(), data.force.data(),
                                        virial ? data.virial.data() : NULL, data.scratch.data());
+    if (useTables) {
         for (const NearPair& pair : data.near) {
             double dx, dy, dz;
             nearSeparation(pair, dx, dy, dz);
@@ -657,6 +710,8 @@ double CpuCalcCustomDensityForceKernel::computeEnergyAndForces(ContextImpl& cont
                 bool allFinite = std::find(finite.begin(), finite.end(), 0) == finite.end();
                 if (!allFinite || !list.stillValid(positions.size(), box, skin, largest))
                     stopPhases.store(true, std::memory_order_release);
+                else if (useClusters)
+                    clusters.copyPositions(list, thread, team.getSize());  // (read by the next phase)
             }};
         phases.insert(phases.begin(), copy.begin(), copy.end());
         first = 2;
@@ -753,7 +808,7 @@ void CpuCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& context, 
 }
 
 size_t CpuCalcCustomDensityForceKernel::getMemoryBytes() const {
-    size_t bytes = list.getMemoryBytes() + tables.getMemoryBytes() + embeddingTables.getMemoryBytes();
+    size_t bytes = list.getMemoryBytes() + clusters.getMemoryBytes() + tables.getMemoryBytes() + embeddingTables.getMemoryBytes();
     bytes += (sortedWeight.capacity() + rho.capacity() + dFdrho.capacity()) * sizeof(double);
     bytes += (sortedType.capacity() + rank.capacity()) * sizeof(int);
     for (const ThreadData& data : threadData)
