@@ -46,7 +46,7 @@ set(DENSITY_SLOW_TESTS
     TestReferencePeriodic TestCpuPeriodic
     TestCpuLargeSystem TestCpuNeighborList TestCpuTables TestCpuThreads
     TestOpenCLDensity
-    TestContinuity TestCpuSoak)
+    TestContinuity TestCpuSoak TestCpuClusterPairs)
 
 function(density_test_executable name source)
     add_executable(${name} ${source})
