@@ -296,8 +296,8 @@ bool CpuCalcCustomDensityForceKernel::chooseClusters() const {
     // structures compute the half list's pairs from the same tables.  The cluster loops spend
     // less per lane (no gather of positions, no scatter of forces; about a third of the half
     // list's cost per pair with AVX2), but run width^2 lanes per cluster pair, and in the systems
-    // measured only 11-45% of them held a pair within the cutoff (Cu_u3 FCC: 18% with clusters
-    // of 4, 11% with 8; Hoover's drop: 45% and 31%), while the table rows are still read per
+    // measured only 18-45% of them held a pair within the cutoff (Cu_u3 FCC: 18% with clusters
+    // of 4, 11% with 8; Hoover's drop: 45% and 32%), while the table rows are still read per
     // lane: the half list was faster in each (Cu 32000 and the drop, 1 thread, every ISA).
     // A model with many more neighbours per particle fills the lanes better:
     // OPENMM_DENSITY_CPU_CLUSTERS=1 tries it.

@@ -1,8 +1,9 @@
 #ifndef OPENMM_CPU_CLUSTER_PAIRS_H_
 #define OPENMM_CPU_CLUSTER_PAIRS_H_
 
-/* The CPU kernel's second pair structure: particles in spatial clusters of 4 or 8 (the SIMD
- * width in doubles) and a list of cluster pairs, in the manner of GROMACS' nbnxm kernels. */
+/* The CPU kernel's second pair structure: particles in spatial clusters of 4 (an AVX2 vector
+ * of doubles; 8, an AVX-512 one, filled fewer lanes) and a list of cluster pairs, in the
+ * manner of GROMACS' nbnxm kernels. */
 
 #include "CpuClusterPasses.h"
 #include "CpuDensityNeighborList.h"

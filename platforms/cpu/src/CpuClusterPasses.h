@@ -62,7 +62,7 @@ struct ClusterFunctions {
 
 ClusterFunctions clusterFunctionsGeneric();  // clusters of 4, loops vectorised for SSE2
 ClusterFunctions clusterFunctionsAvx2();     // clusters of 4 (one AVX2 vector of doubles)
-ClusterFunctions clusterFunctionsAvx512();   // clusters of 8 (one AVX-512 vector of doubles)
+ClusterFunctions clusterFunctionsAvx512();   // clusters of 4 with AVX-512 instructions (8 filled too few lanes)
 /** The cluster loops of the instruction set the half list's passes use (PassFunctions::name). */
 ClusterFunctions selectClusterFunctions(const char* passesName);
 
