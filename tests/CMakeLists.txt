@@ -19,13 +19,22 @@ if(TARGET OpenMMDensityCPU)
     list(APPEND DENSITY_TEST_PLATFORMS "Cpu|CPU|")
 endif()
 # The GPU kernel's own test (TestOpenCLDensity: every feature against Reference, three
-# precisions, tolerances per precision) runs wherever OpenCL is built.  The shared bodies on
-# OpenCL are opt-in for now: several still compare with Reference-level numbers of their own
-# (1e-10 .. 1e-12, finite-difference steps of 1e-6 nm) instead of tolerances(platformName).
-option(OPENMM_DENSITY_TEST_OPENCL_PLATFORM_BODIES "Run the platform test bodies on OpenCL too" OFF)
+# precisions, tolerances per precision) runs wherever OpenCL is built, and so do the shared
+# bodies, as TestOpenCL<X>{Single,Mixed,Double} (their tolerances per platform and precision in
+# DensityTestTolerances.h).  PoCL compiles every Context's programs with LLVM (a few seconds
+# each, cached in ~/.cache/pocl only afterwards): from a cold cache every body in three
+# precisions takes over an hour of CPU, so each row is labelled opencl-body, and those outside
+# the selection below also opencl-extra, which scripts/test leaves out unless
+# OPENMM_DENSITY_TEST_OPENCL=all (and it runs the bodies in the Debian tree only).
+option(OPENMM_DENSITY_TEST_OPENCL_PLATFORM_BODIES "Run the platform test bodies on OpenCL too" ON)
 if(TARGET OpenMMDensityOpenCL AND OPENMM_DENSITY_TEST_OPENCL_PLATFORM_BODIES)
     list(APPEND DENSITY_TEST_PLATFORMS "OpenCL|OpenCL|single" "OpenCL|OpenCL|mixed" "OpenCL|OpenCL|double")
 endif()
+# The OpenCL rows CI runs (scripts/test): every precision, bodies whose Contexts are few.
+set(DENSITY_OPENCL_CI_TESTS
+    TestOpenCLParametersSingle TestOpenCLParametersMixed TestOpenCLParametersDouble
+    TestOpenCLParticleEnergiesMixed TestOpenCLFiniteDifferencesDouble TestOpenCLEnergyConservationMixed
+    TestOpenCLHardInputsDouble)
 # CUDA needs a GPU, which build machines lack: its entries are opt-in (scripts/gpu-check).
 option(OPENMM_DENSITY_TEST_CUDA "Run the platform test bodies on CUDA (needs an NVIDIA GPU)" OFF)
 if(TARGET OpenMMDensityCUDA AND OPENMM_DENSITY_TEST_CUDA)
@@ -57,10 +66,16 @@ function(density_test_executable name source)
         OPENMM_DENSITY_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 endfunction()
 
-# The labels of a C++ test: fast unless listed slow; lammps for the LAMMPS comparisons.
+# The labels of a C++ test: fast unless listed slow (every OpenCL body: PoCL compiles for
+# seconds); lammps for the LAMMPS comparisons; opencl-body / opencl-extra (above).
 function(density_test_labels test behaviour)
     set(labels)
-    if(NOT test IN_LIST DENSITY_SLOW_TESTS)
+    if(test MATCHES "^TestOpenCL.+(Single|Mixed|Double)$")
+        list(APPEND labels opencl-body)
+        if(NOT test IN_LIST DENSITY_OPENCL_CI_TESTS)
+            list(APPEND labels opencl-extra)
+        endif()
+    elseif(NOT test IN_LIST DENSITY_SLOW_TESTS)
         list(APPEND labels fast)
     endif()
     if(behaviour MATCHES "^(Test)?EAM(Lammps|CopperProperties)")

@@ -376,6 +376,50 @@ void testNonFinite(const string& precision) {
     cout << "  non-finite values (" << precision << "): OK" << endl;
 }
 
+/** A Discrete1D/2D/3DFunction indexed outside its values is an OpenMMException naming the
+ * table (the device records it in a status slot), in a pair function, a density function and
+ * the embedding; the same Context evaluates again once the indices are back in range. */
+void testDiscreteOutOfRange(const string& precision) {
+    struct Variant {
+        string table, where;
+    };
+    for (const Variant& v : {Variant{"line", "pair"}, Variant{"grid", "density"}, Variant{"cube", "embedding"}}) {
+        Case c;
+        CustomDensityForce* force = new CustomDensityForce();
+        force->addTabulatedFunction("line", new Discrete1DFunction({1, 2, 3, 4, 5}));
+        force->addTabulatedFunction("grid", new Discrete2DFunction(2, 3, {1, 1, 1, 1, 1, 1}));
+        force->addTabulatedFunction("cube", new Discrete3DFunction(1, 2, 2, {1, 1, 1, 1}));
+        // r < 1.25 (and rho < 1.2) keeps every index in range; r = 2 takes line(8) and
+        // grid(1, 4); rho = 1.98 (three particles 0.01 apart) takes cube(0, 0, 2).
+        force->setEmbeddingFunction(v.where == "embedding" ? "cube(0, 0, floor(1.5*rho))*rho^2" : "rho^2");
+        force->setDensityFunction(v.where == "density" ? "grid(1, floor(2*r))*exp(-r)" : "exp(-r)");
+        force->setPairFunction(v.where == "pair" ? "0.1*line(floor(4*r))" : "0");
+        force->setNonbondedMethod(CustomDensityForce::CutoffNonPeriodic);
+        force->setCutoffDistance(2.5);
+        force->setIncludeSelfDensity(false);
+        for (int i = 0; i < 3; i++) {
+            c.system.addParticle(1.0);
+            force->addParticle(0, 1.0);
+        }
+        c.forceIndex = c.system.addForce(force);
+        c.positions = {Vec3(0, 0, 0), Vec3(1.1, 0, 0), Vec3(0.3, 0.2, 0)};
+        VerletIntegrator integrator(0.001);
+        unique_ptr<Context> context = makeContext(c, integrator, gpuPlatform(), precision);
+        vector<Vec3> outside = {Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(0.3, 0.2, 0)};
+        if (v.where == "embedding")
+            outside = {Vec3(0, 0, 0), Vec3(0.01, 0, 0), Vec3(0, 0.01, 0)};
+        double inRange = context->getState(State::Energy).getPotentialEnergy();
+        check(std::isfinite(inRange), "the energy in range is finite");
+        context->setPositions(outside);
+        DensityTest::assertThrowsWith([&]() { context->getState(State::Energy | State::Forces); }, "'" + v.table + "'",
+                                      "a " + v.table + " table indexed past its end in the " + v.where + " function (" + precision + ")");
+        context->setPositions(c.positions);
+        check(DensityTest::relativeDifference(inRange, context->getState(State::Energy).getPotentialEnergy()) < 1e-6,
+              "the same Context evaluates again in range");
+    }
+    cout << "  discrete tables indexed past their end (" << precision << "): OK" << endl;
+}
+
 void runAll() {
     bool found = false;
     for (int i = 0; i < Platform::getNumPlatforms(); i++)
@@ -409,6 +453,7 @@ void runAll() {
         unsetenv("OPENMM_DENSITY_GPU_TILES");
         testReordering(precision);
         testNonFinite(precision);
+        testDiscreteOutOfRange(precision);
     }
     if (only == NULL || string(only) == "double")
         testFiniteDifferences();

@@ -90,9 +90,30 @@ inline Tolerances tolerances(const std::string& platformName) {
         // max |F| of Reference): 1e-11 / 1e-9 against many-term computations, still orders of
         // magnitude below what a wrong term, image or weight gives (1e-7 and more).  The rest as
         // Reference: the tables keep its forces the exact gradient of its energy to round-off.
-        // GPU platforms in double precision: as the CPU kernel.
         t.energy = 1e-11;
         t.force = 1e-9;
+        if (platformName == "OpenCL" || platformName == "CUDA") {
+            // The GPU kernel evaluates every function exactly, but sums in 64-bit fixed point
+            // (order-independent): rho_i in units of 2^-40, forces, virials and per-particle
+            // pair energies in OpenMM's 2^-32, each rounded once per atom and tile (32x32
+            // pairs).  Measured on PoCL:
+            //  - net force: the roundings do not cancel: ~1e-9 absolute (1.6e-9 at max |F| 1.6,
+            //    2.3e-9 at 23) instead of Reference's ~1e-15: 1e-8 of max |F|;
+            //  - momentum: that net force, every step: 2.7e-9 over 5000 steps: 1e-8;
+            //  - energies: rho's rounding moves E by ~N |F'| 1e-12 (the SPH release system,
+            //    E = 1.1e6 kJ/mol: 1.0e-11 relative): 1e-10;
+            //  - one particle's energy: its pair energies in 2^-32 units, one rounding per
+            //    tile: ~1e-9 absolute: 1e-8 kJ/mol; and their sum against the total energy
+            //    (sameEnergy): ~N 1e-10 kJ/mol off (measured 4e-10 relative at E = -25.7): 1e-9.
+            //  - forces against a hand sum: their 2^-32 rounding is absolute, ~1e-10 per atom and
+            //    tile (measured 9e-11 on a pair force of 0.22 in TestSmoothingKernels): 1e-9.
+            t.energy = t.handEnergy = 1e-10;
+            t.sameEnergy = 1e-9;
+            t.handForce = 1e-9;
+            t.netForce = 1e-8;
+            t.momentum = 1e-8;
+            t.handParticleEnergy = 1e-8;
+        }
         return t;
     }
     // Single and mixed precision (GPU): positions and forces in float, energies accumulated in
@@ -103,10 +124,21 @@ inline Tolerances tolerances(const std::string& platformName) {
         throw OpenMM::OpenMMException("tolerances: unknown precision '" + precision + "' of platform " + platformName);
     double forceTol = precision == "mixed" ? 1e-4 : 1e-3;
     t.energy = t.handEnergy = t.sameEnergy = t.invarianceEnergy = t.lammpsEnergy = 1e-5;
+    // Energies against an independent sum: each float pair term carries ~1e-7, and F(rho) of
+    // mixed sign cancels in the total (measured on PoCL: 3.2e-5 on TestPeriodic's 172
+    // particles, E = -2.18 of terms ~1): 1e-4.
+    t.energy = t.handEnergy = 1e-4;
     t.handParticleEnergy = 1e-4;
     t.energyDifference = 1e-4;
     t.force = t.handForce = t.sameForce = t.invarianceForce = t.netForce = forceTol;
     t.finiteDifference = t.virialFiniteDifference = 1e-3;
+    // Single precision sums the energy in float as well: a central difference of it with step
+    // d carries ~1e-7 E / d (TestParameters' dE/ds, E ~ 10, d = 5e-5: 1.9e-3 measured).
+    if (precision == "single")
+        t.finiteDifference = 1e-2;
+    // Positions in float: a translation by ~100 nm moves every coordinate's rounding to
+    // ~1e-5 nm (measured 1.4e-5 relative on TestInvariances' energy).
+    t.invarianceEnergy = 1e-4;
     t.momentum = 1e-4;
     t.lammpsForce = 1e-4;
     return t;

@@ -149,7 +149,9 @@ static void testNotFiniteConstants(const string& platform) {
                                           "F = " + functions[0] + ", f = " + functions[1] + ", phi = " + functions[2] + " on " + platform);
     }
     // A finite constant that only looks odd is fine.
-    require(fabs(evaluate("rho", "exp(-r)*log(exp(2))", "", platform) - 4 * (1 + exp(-0.5))) < 1e-12, "log(exp(2)) folds to 2");
+    double folded = 4 * (1 + exp(-0.5));
+    require(fabs(evaluate("rho", "exp(-r)*log(exp(2))", "", platform) - folded) < DensityTest::tolerances(platform).handEnergy * folded,
+            "log(exp(2)) folds to 2");
 }
 
 static void testNesting(const string& platform) {
@@ -163,7 +165,9 @@ static void testNesting(const string& platform) {
     DensityTest::assertThrowsWith([&]() { evaluate("rho", sum, "", platform); }, "20000 operators", "a sum of 20001 terms on " + platform);
     // Nesting within the limits works and means what it says.
     string fine = string(DensityModel::MaxNesting - 1, '(') + "exp(-r)" + string(DensityModel::MaxNesting - 1, ')');
-    require(fabs(evaluate("rho", fine, "", platform) - 2 * (1 + exp(-0.5))) < 1e-12, "200-deep parentheses evaluate");
+    double expected = 2 * (1 + exp(-0.5));
+    require(fabs(evaluate("rho", fine, "", platform) - expected) < DensityTest::tolerances(platform).handEnergy * expected,
+            "200-deep parentheses evaluate");
 }
 
 static void testSharedTablesOnCpu() {

@@ -109,8 +109,9 @@ static RunResult runDrop(const string& platformName, double dt, int numSteps, in
             momentum += v[i];
             ASSERT(f[i][2] == 0 && v[i][2] == 0);  // the motion stays in the plane
         }
-        // OpenMM's own (shifted) kinetic energy for Verlet is the same quantity.
-        ASSERT_EQUAL_TOL(ke, state.getKineticEnergy(), 1e-10);
+        // OpenMM's own (shifted) kinetic energy for Verlet is the same quantity (a GPU platform
+        // sums it on the device, in float in single and mixed precision).
+        ASSERT_EQUAL_TOL(ke, state.getKineticEnergy(), std::max(1e-10, DensityTest::tolerances(platformName).sameEnergy));
         double energy = ke + state.getPotentialEnergy();
         if (step == 0) {
             result.kineticEnergy0 = ke;

@@ -118,7 +118,7 @@ void testContinuousOutsideRange() {
         expected += 0.5 * (x - 1) * (x - 1);  // every pair is beyond tab's range: phi = 0
     onEveryPlatform([&](const string& platform, const string& name) {
         unique_ptr<Run> run = makeRun(make, positions, NULL, platform);
-        checkRelative(energyOf(*run), expected, 1e-10, "Continuous1DFunction outside its range on " + name);
+        checkRelative(energyOf(*run), expected, DensityTest::tolerances(platform).handEnergy, "Continuous1DFunction outside its range on " + name);
     });
 }
 
@@ -134,7 +134,7 @@ void testAllAtOnePoint() {
             unique_ptr<Run> run = makeRun([&]() { return simpleForce(n, method, 1.0); }, positions,
                                           method == CustomDensityForce::CutoffPeriodic ? box : NULL, platform);
             State state = run->context->getState(State::Energy | State::Forces);
-            checkRelative(state.getPotentialEnergy(), expected, 1e-12, "50 particles at one point on " + name);
+            checkRelative(state.getPotentialEnergy(), expected, DensityTest::tolerances(platform).handEnergy, "50 particles at one point on " + name);
             if (maxNorm(state.getForces()) != 0.0)
                 fail("50 particles at one point: forces should be zero on " + name);
         });
@@ -150,7 +150,7 @@ void testFewParticles() {
         };
         unique_ptr<Run> run = makeRun(make, {Vec3(0.1, 0.2, 0.3)}, NULL, platform);
         double rho = kernelValue("lucy3d", 0.0, 1.0);
-        checkRelative(energyOf(*run), 0.5 * (rho - 1) * (rho - 1), 1e-12, "one particle on " + name);
+        checkRelative(energyOf(*run), 0.5 * (rho - 1) * (rho - 1), DensityTest::tolerances(platform).handEnergy, "one particle on " + name);
         // No particles in the force, one in the System: the count mismatch is refused.
         DensityTest::assertThrowsWith([&]() { makeRun([&]() { return simpleForce(0, CustomDensityForce::NoCutoff, 1.0); },
                                                       {Vec3(0, 0, 0)}, NULL, platform); },
@@ -179,7 +179,7 @@ void testLargeTypeAndWeights() {
     onEveryPlatform([&](const string& platform, const string& name) {
         unique_ptr<Run> small = makeRun(make(1, 1.0), positions, NULL, platform);
         unique_ptr<Run> big = makeRun(make(1000000, 1.0), positions, NULL, platform);
-        checkRelative(energyOf(*big), energyOf(*small), 1e-14, "type 10^6 on " + name);
+        checkRelative(energyOf(*big), energyOf(*small), DensityTest::tolerances(platform).sameEnergy, "type 10^6 on " + name);
         // Weight 0: particle 1 adds nothing to the others' densities.
         unique_ptr<Run> zero = makeRun(make(1, 0.0), positions, NULL, platform);
         vector<double> rho = zero->force->getDensities(*zero->context);
@@ -190,7 +190,7 @@ void testLargeTypeAndWeights() {
                     Vec3 d = positions[i] - positions[j];
                     expected0 += kernelValue("lucy3d", sqrt(d.dot(d)), 1.0);
                 }
-        checkRelative(rho[0] + rho[2] + rho[3], expected0, 1e-12, "weight 0 on " + name);
+        checkRelative(rho[0] + rho[2] + rho[3], expected0, DensityTest::tolerances(platform).handEnergy, "weight 0 on " + name);
         // Weight 1e300: F = 0.5 (rho - 1)^2 overflows: the clear non-finite error.
         unique_ptr<Run> huge = makeRun(make(1, 1e300), positions, NULL, platform);
         DensityTest::assertThrowsWith([&]() { energyOf(*huge); }, "not finite", "weight 1e300 on " + name);
@@ -221,7 +221,7 @@ void testTypesChanged() {
         run->force->setParticleParameters(1, 0, 1.0);
         run->force->updateParametersInContext(*run->context);
         unique_ptr<Run> fresh = makeRun(make({1, 0, 0, 1}), positions, NULL, platform);
-        checkRelative(energyOf(*run), energyOf(*fresh), 1e-14, "types changed through updateParametersInContext on " + name);
+        checkRelative(energyOf(*run), energyOf(*fresh), DensityTest::tolerances(platform).sameEnergy, "types changed through updateParametersInContext on " + name);
         run->force->setParticleParameters(2, 7, 1.0);
         DensityTest::assertThrowsWith([&]() { run->force->updateParametersInContext(*run->context); }, "type",
                                       "a new type through updateParametersInContext on " + name);
@@ -310,12 +310,15 @@ void testPeriodicExtremes() {
         vector<Vec3> far = positions;
         far[0] += box[0] * 1e6 - box[1] * 3e6 + box[2] * 2e6;
         unique_ptr<Run> outside = makeRun(make, far, box, platform);
-        checkRelative(energyOf(*outside), e, 1e-7, "a particle 10^6 box lengths outside on " + name);
+        // Only where positions are doubles: a GPU platform in single or mixed precision holds
+        // them in float (2.5e6 nm to 0.25 nm), which no kernel can wrap back exactly.
+        if (DensityTest::precisionOf(platform) == "double")
+            checkRelative(energyOf(*outside), e, 1e-7, "a particle 10^6 box lengths outside on " + name);
         // A box just over two cutoffs works (and agrees with Reference); just under is refused.
         Vec3 tight[3] = {Vec3(2.0000001, 0, 0), Vec3(0, 2.0000001, 0), Vec3(0, 0, 2.0000001)};
         unique_ptr<Run> snug = makeRun(make, positions, tight, platform);
         unique_ptr<Run> snugReference = makeRun(make, positions, tight, "Reference");
-        checkRelative(energyOf(*snug), energyOf(*snugReference), 1e-10, "a box just over two cutoffs on " + name);
+        checkRelative(energyOf(*snug), energyOf(*snugReference), DensityTest::tolerances(platform).energy, "a box just over two cutoffs on " + name);
         Vec3 under[3] = {Vec3(1.9999999, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 2.5)};
         DensityTest::assertThrowsWith([&]() { energyOf(*makeRun(make, positions, under, platform)); }, "box",
                                       "a box just under two cutoffs on " + name);
@@ -331,8 +334,8 @@ void testPeriodicExtremes() {
             shifted[i] += skew[i % 3] * (double) ((int) (i % 5) - 2);
         unique_ptr<Run> translated = makeRun(makeSkew, shifted, skew, platform);
         double et = energyOf(*triclinic);
-        checkRelative(et, energyOf(*triclinicReference), 1e-10, "a triclinic box at the reduced-form limits on " + name);
-        checkRelative(energyOf(*translated), et, 1e-12, "lattice translations in the triclinic box on " + name);
+        checkRelative(et, energyOf(*triclinicReference), DensityTest::tolerances(platform).energy, "a triclinic box at the reduced-form limits on " + name);
+        checkRelative(energyOf(*translated), et, DensityTest::tolerances(platform).invarianceEnergy, "lattice translations in the triclinic box on " + name);
     });
 }
 

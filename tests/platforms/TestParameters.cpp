@@ -173,7 +173,7 @@ static void testGlobalParameters(const string& platformName) {
     checkRelative(fdS, derivs["s"], DensityTest::tolerances(platformName).finiteDifference, "dE/ds (s in the pair function)" + where);
     // The finite differences themselves agree with the hand energy's.
     double d = 1e-4 * h;
-    checkRelative((hand(A, rho0, h + d, B, s) - hand(A, rho0, h - d, B, s)) / (2 * d), fdH, 1e-6, "hand dE/dh" + where);
+    checkRelative((hand(A, rho0, h + d, B, s) - hand(A, rho0, h - d, B, s)) / (2 * d), fdH, DensityTest::tolerances(platformName).finiteDifference, "hand dE/dh" + where);
     ASSERT(fabs(derivs["h"]) > 1e-3 && fabs(derivs["s"]) > 1e-3);
     // A parameter with no requested derivative: the requested ones are unchanged by it.
     context.setParameter("rho0", 0.5);
@@ -315,7 +315,9 @@ static void testForceGroups(const string& platformName) {
     force->setForceGroup(2);
     system.addForce(force);
     HarmonicBondForce* bond = new HarmonicBondForce();
-    bond->addBond(0, 1, 0.1, 50.0);
+    // r0 and k exact in float: OpenMM's GPU platforms keep a HarmonicBondForce's parameters
+    // in float even in double precision (r0 = 0.1 would move the bond energy by 2.7e-9).
+    bond->addBond(0, 1, 0.125, 50.0);
     system.addForce(bond);  // group 0
     VerletIntegrator integrator(0.001);
     Context context(system, integrator, Platform::getPlatformByName(platformName));
@@ -325,7 +327,7 @@ static void testForceGroups(const string& platformName) {
                                         [](int, double rho, double) { return (rho - 2) * (rho - 2); },
                                         [](int, int, double) { return 0.0; });
     double r01 = sqrt((pos[0] - pos[1]).dot(pos[0] - pos[1]));
-    double expectedBond = 0.5 * 50.0 * (r01 - 0.1) * (r01 - 0.1);
+    double expectedBond = 0.5 * 50.0 * (r01 - 0.125) * (r01 - 0.125);
     string where = " (" + platformName + ")";
     checkRelative(expectedDensity, energyOf(context, 1 << 2), DensityTest::tolerances(platformName).handEnergy, "group 2 energy" + where);
     checkRelative(expectedBond, energyOf(context, 1 << 0), DensityTest::tolerances(platformName).handEnergy, "group 0 energy" + where);

@@ -237,8 +237,9 @@ static void testKernelsInExpressions(const string& platformName) {
             checkClose(expectedEnergy, state.getPotentialEnergy(), tol.handEnergy * fabs(expectedEnergy), "energy, " + what);
             vector<double> densities = force->getDensities(context);
             ASSERT_EQUAL(2, (int) densities.size());
-            checkClose(rho, densities[0], tol.sameEnergy * rho, "density 0, " + what);
-            checkClose(rho, densities[1], tol.sameEnergy * rho, "density 1, " + what);
+            // Against the kernel's own value: a hand sum (the GPU kernel sums rho in fixed point).
+            checkClose(rho, densities[0], tol.handEnergy * rho, "density 0, " + what);
+            checkClose(rho, densities[1], tol.handEnergy * rho, "density 1, " + what);
             // dE/dr = 2 w'(r, hk) + 0.5 w'(r, hp); the force on particle 1 is -dE/dr along (0.6, 0.8).
             double dEdr = 2 * kernel.derivativeR(r, hk) + 0.5 * kernel.derivativeR(r, hp);
             Vec3 expected(-dEdr * 0.6, -dEdr * 0.8, 0);

@@ -71,6 +71,10 @@ private:
     void runPasses(OpenMM::ContextImpl& context, Passes passes);
     void setBoxArguments(OpenMM::ComputeKernel& kernel, int firstIndex);
     void throwNonFinite(const std::vector<int>& status);
+    /** Pass the device's counts of EAM-table evaluations outside their range to the tables' observers. */
+    void reportOutOfRange(const std::vector<int>& status);
+    /** The status array's size: STATUS_SIZE (densityCommon.cc), then two slots per table. */
+    int numStatusSlots() const;
 
     OpenMM::ComputeContext& cc;
     std::shared_ptr<DensityModel> model;  // the platform-neutral model: trees, tables, particles

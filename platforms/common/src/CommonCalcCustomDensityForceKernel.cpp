@@ -8,12 +8,14 @@
 #include "openmm/common/ComputeForceInfo.h"
 #include "openmm/common/ContextSelector.h"
 #include "openmm/common/ExpressionUtilities.h"
+#include "openmm/TabulatedFunction.h"
 #include "openmm/internal/ContextImpl.h"
 #include "lepton/Operation.h"
 #include "lepton/ParsedExpression.h"
 #include "lepton/Parser.h"
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -60,6 +62,25 @@ void findTableCalls(const Lepton::ExpressionTreeNode& node, const vector<string>
     }
     for (const Lepton::ExpressionTreeNode& child : node.getChildren())
         findTableCalls(child, names, calls);
+}
+
+/** The number of values along each index of a Discrete1D/2D/3DFunction (empty for any other table). */
+vector<int> discreteSizes(const TabulatedFunction& table) {
+    vector<double> values;
+    int x, y, z;
+    if (const Discrete1DFunction* d = dynamic_cast<const Discrete1DFunction*>(&table)) {
+        d->getFunctionParameters(values);
+        return {(int) values.size()};
+    }
+    if (const Discrete2DFunction* d = dynamic_cast<const Discrete2DFunction*>(&table)) {
+        d->getFunctionParameters(x, y, values);
+        return {x, y};
+    }
+    if (const Discrete3DFunction* d = dynamic_cast<const Discrete3DFunction*>(&table)) {
+        d->getFunctionParameters(x, y, z, values);
+        return {x, y, z};
+    }
+    return {};
 }
 
 } // namespace
@@ -145,7 +166,8 @@ void CommonCalcCustomDensityForceKernel::initialize(const System& system, const 
     if (method == CustomDensityForce::NoCutoff)
         maxBlockPairs = (int) std::min<long long>(allBlockPairs, std::numeric_limits<int>::max());
     blockPairs.initialize(cc, maxBlockPairs, 2 * sizeof(int), "densityBlockPairs");
-    status.initialize<int>(cc, 5, "densityStatus");  // STATUS_SIZE (densityCommon.cc)
+    // STATUS_SIZE (densityCommon.cc) slots, then two per table (out-of-range counts).
+    status.initialize<int>(cc, numStatusSlots(), "densityStatus");
     globals.initialize(cc, std::max<int>(1, globalValues.size()), realSize, "densityGlobals");
     sortedPositions.initialize(cc, padded, 4 * realSize, "densitySortedPositions");
     sortedToDeviceArray.initialize<int>(cc, padded, "densitySortedToDevice");
@@ -157,6 +179,10 @@ void CommonCalcCustomDensityForceKernel::initialize(const System& system, const 
     info = new ForceInfo(force);
     cc.addForce(info);
     cc.addReorderListener(new ReorderListener(*this));
+}
+
+int CommonCalcCustomDensityForceKernel::numStatusSlots() const {
+    return 6 + 2 * model->getNumTables();
 }
 
 void CommonCalcCustomDensityForceKernel::uploadParticleParameters() {
@@ -256,6 +282,7 @@ map<string, string> CommonCalcCustomDensityForceKernel::programDefines() const {
     defines["NUM_ATOMS"] = cc.intToString(numAtoms);
     defines["PADDED_NUM_ATOMS"] = cc.intToString(cc.getPaddedNumAtoms());
     defines["NUM_BLOCKS"] = cc.intToString(numBlocks);
+    defines["NUM_STATUS_SLOTS"] = cc.intToString(numStatusSlots());
     if (method != CustomDensityForce::NoCutoff) {
         defines["USE_CUTOFF"] = "1";
         defines["CUTOFF"] = cc.doubleToString(cutoff);
@@ -283,8 +310,8 @@ string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
 
     vector<const TabulatedFunction*> functionList;
     vector<pair<string, string> > functionNames;
-    vector<string> cubicNames;
-    map<string, int> cubicIndex;
+    vector<string> cubicNames, discreteNames;
+    map<string, int> cubicIndex, discreteIndex;
     stringstream tableArgs;
     for (int i = 0; i < model->getNumTables(); i++) {
         string arrayName = "densityTable" + cc.intToString(i);
@@ -294,11 +321,26 @@ string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
             cubicIndex[model->getTableName(i)] = i;
         }
         else {
+            if (!discreteSizes(model->getTable(i)).empty()) {
+                discreteNames.push_back(model->getTableName(i));
+                discreteIndex[model->getTableName(i)] = i;
+            }
             functionList.push_back(&model->getTable(i));
             functionNames.push_back(make_pair(model->getTableName(i), arrayName));
         }
     }
-    auto number = [&](double x) { return std::isfinite(x) ? cc.doubleToString(x) : string("1e30"); };
+    // The EAM tables' grid constants are "mixed" numbers: in mixed precision they must be
+    // written with double's 17 digits (ComputeContext::doubleToString gives a float literal
+    // there, whose 1e-8 error in the inverse spacing moves the interval fraction t by up to
+    // 1e-8 times the number of intervals).
+    auto number = [&](double x) {
+        if (!std::isfinite(x))
+            return string("1e30");
+        stringstream s;
+        s.precision(17);
+        s << std::scientific << x;
+        return s.str() + (mixedType == "double" ? "" : "f");
+    };
     int blockCount = 0;
     // Code for a set of expressions: the arguments of EAM-table calls first, then the rest.
     auto emit = [&](const map<string, Lepton::ParsedExpression>& expressions, const map<string, string>& variables,
@@ -324,11 +366,60 @@ string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
                 << utilities.createExpressions(argumentExpression, nodes, functionList, functionNames, prefix + "a" + cc.intToString(k) + "_", tempType)
                 << "}\n";
             const PiecewiseCubicFunction& cubic = dynamic_cast<const PiecewiseCubicFunction&>(model->getTable(table));
+            // Evaluations outside the range the table's observer watches are counted (the
+            // host passes them on: LammpsSplineFunction's out-of-range count and warning).
+            stringstream outside;
+            if (std::isfinite(cubic.getWatchedLow()))
+                outside << argument << " < " << number(cubic.getWatchedLow());
+            if (std::isfinite(cubic.getWatchedHigh()))
+                outside << (outside.str().empty() ? "" : " || ") << argument << " > " << number(cubic.getWatchedHigh());
+            if (!outside.str().empty()) {
+                string slot = "STATUS_SIZE+" + cc.intToString(2 * table);
+                out << "if ((" << outside.str() << ")" << (std::isfinite(cubic.getZeroFrom()) ? " && " + argument + " < " + number(cubic.getZeroFrom()) : "")
+                    << ") {\n    ATOMIC_ADD(&status[" << slot << "], 1);\n    status[" << slot << "+1] = DENSITY_FLOAT_BITS((float) " << argument
+                    << ");\n}\n";
+            }
             stringstream call;
             call << "densityCubic(densityTable" << table << ", " << cubic.getNumIntervals() << ", " << number(cubic.getOrigin()) << ", "
                  << number(cubic.getInverseSpacing()) << ", " << number(cubic.getZeroFrom()) << ", " << number(cubic.getLinearFrom())
                  << ", " << argument << ", " << (op.getDerivOrder()[0] == 1 ? "1" : "0") << ")";
             nodes.push_back(make_pair(*calls[k], call.str()));
+        }
+        // A Discrete1D/2D/3DFunction indexed outside its values (each index rounded, as the
+        // Reference kernel's guard does) records the table in a status slot, so that the host
+        // names it in an exception.  The indices are computed once here; the table call, which
+        // ExpressionUtilities writes, reuses them.
+        vector<const Lepton::ExpressionTreeNode*> discreteCalls;
+        for (auto& e : expressions)
+            findTableCalls(e.second.getRootNode(), discreteNames, discreteCalls);
+        for (int k = 0; k < (int) discreteCalls.size(); k++) {
+            const string& name = discreteCalls[k]->getOperation().getName();
+            int table = discreteIndex[name];
+            vector<int> sizes = discreteSizes(model->getTable(table));
+            stringstream inRange;
+            for (int a = 0; a < (int) sizes.size(); a++) {
+                const Lepton::ExpressionTreeNode& child = discreteCalls[k]->getChildren()[a];
+                bool known = false;
+                for (auto& node : nodes)
+                    known = known || node.first == child;
+                string index = prefix + "index" + cc.intToString(k) + "_" + cc.intToString(a);
+                if (!known) {
+                    map<string, Lepton::ParsedExpression> indexExpression;
+                    indexExpression[index + " = "] = Lepton::ParsedExpression(child);
+                    out << tempType << " " << index << ";\n{\n"
+                        << utilities.createExpressions(indexExpression, nodes, functionList, functionNames, index + "_", tempType)
+                        << "}\n";
+                    nodes.push_back(make_pair(child, index));
+                }
+                else
+                    for (auto& node : nodes)
+                        if (node.first == child)
+                            index = node.second;
+                // round(x) in [0, size): x > -0.5 and x < size - 0.5 (false for NaN too).
+                inRange << (a > 0 ? " && " : "") << index << " > (" << tempType << ") -0.5 && " << index << " < (" << tempType
+                        << ") " << sizes[a] << "-(" << tempType << ") 0.5";
+            }
+            out << "if (!(" << inRange.str() << "))\n    DENSITY_ATOMIC_MIN(&status[STATUS_BAD_TABLE], " << table << ");\n";
         }
         out << utilities.createExpressions(expressions, nodes, functionList, functionNames, prefix, tempType);
         return out.str();
@@ -422,9 +513,14 @@ string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
     replacements["ENERGY_DERIV_ARGS"] = derivatives ? ", GLOBAL mixed* RESTRICT energyParamDerivs" : "";
     replacements["INIT_ENERGY_DERIVS"] = init.str();
     replacements["SAVE_ENERGY_DERIVS"] = save.str();
-    string source = CommonDensityKernelSources::densityCommon + CommonDensityKernelSources::densityBlocks +
-                    CommonDensityKernelSources::densityPass + CommonDensityKernelSources::densityEmbedding +
-                    CommonDensityKernelSources::densityForcePass + CommonDensityKernelSources::densityTilesSerial;
+    // Only the tile walk this device uses (serialTiles, set before): a CPU OpenCL compiler
+    // (PoCL) spends most of a Context's set-up compiling, and the walk it skips is half the code.
+    string source = CommonDensityKernelSources::densityCommon + CommonDensityKernelSources::densityBlocks;
+    if (serialTiles)
+        source += CommonDensityKernelSources::densityEmbedding + CommonDensityKernelSources::densityTilesSerial;
+    else
+        source += CommonDensityKernelSources::densityPass + CommonDensityKernelSources::densityEmbedding +
+                  CommonDensityKernelSources::densityForcePass;
     // The two ACCUMULATE placeholders differ per kernel: name them apart before replacing.
     size_t embeddingStart = source.find("KERNEL void computeEmbedding");
     size_t forceStart = source.find("KERNEL void computeForces");
@@ -697,6 +793,7 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
             lastDiagnostics["blockPairs"] = std::to_string(result[0]);
             lastDiagnostics["maxBlockPairs"] = std::to_string(maxBlockPairs);
             lastDiagnostics["deviceBytes"] = std::to_string(bytes);
+            reportOutOfRange(result);
             throwNonFinite(result);
             return;
         }
@@ -706,11 +803,32 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
     }
 }
 
+void CommonCalcCustomDensityForceKernel::reportOutOfRange(const vector<int>& result) {
+    for (int t = 0; t < model->getNumTables(); t++) {
+        int count = result[6 + 2 * t];
+        if (count == 0 || !tableIsCubic[t])
+            continue;
+        float x;
+        std::memcpy(&x, &result[6 + 2 * t + 1], sizeof(float));
+        const PiecewiseCubicFunction& cubic = dynamic_cast<const PiecewiseCubicFunction&>(model->getTable(t));
+        // The argument came back as a float: one rounded onto the watched range goes back
+        // just outside it, on its side.
+        double value = x, low = cubic.getWatchedLow(), high = cubic.getWatchedHigh();
+        if (!(value < low || value > high))
+            value = (value - low < high - value ? std::nextafter(low, -HUGE_VAL) : std::nextafter(high, HUGE_VAL));
+        for (int k = 0; k < count; k++)
+            cubic.observe(value);  // what the host kernels' evaluations report, one call each
+    }
+}
+
 void CommonCalcCustomDensityForceKernel::throwNonFinite(const vector<int>& result) {
     const int none = std::numeric_limits<int>::max();
     if (result[4] != none)
         throw OpenMMException("CustomDensityForce: particle " + cc.intToString(userIndex(result[4])) +
                               " has a coordinate that is not finite (NaN or infinite); the simulation has probably blown up");
+    if (result[5] != none)
+        throw OpenMMException("CustomDensityForce: the tabulated function '" + model->getTableName(result[5]) +
+                              "' was indexed outside its values (an index that rounds to below 0 or past its last value)");
     const char* what = NULL;
     int slot = 0;
     if (result[1] != none) {
@@ -732,6 +850,14 @@ void CommonCalcCustomDensityForceKernel::throwNonFinite(const vector<int>& resul
     stringstream message;
     message << "CustomDensityForce: the " << what << " of particle " << userIndex(result[slot]) << " is not finite (rho = "
             << values[result[slot]] << "); check the embedding and density functions for this density";
+    if (slot == 1) {
+        // As DENSITY_RHO_LIMIT (densityCommon.cc): 2^62 units of the fixed-point sums.
+        double limit = std::ldexp(1.0, cc.getUseDoublePrecision() ? 22 : 30);
+        message.str("");
+        message << "CustomDensityForce: the density of particle " << userIndex(result[slot])
+                << " is not finite, or beyond the range of the " << getPlatform().getName()
+                << " kernel's fixed-point sums (|rho| < " << limit << " in this precision); check the density function and the weights";
+    }
     if (slot == 3)
         message.str("CustomDensityForce: a pair term of particle " + cc.intToString(userIndex(result[slot])) +
                     " is not finite; check the pair and density functions at its neighbour distances");

@@ -29,6 +29,9 @@ KERNEL void findBlockBounds(GLOBAL const real4* RESTRICT posq, GLOBAL real4* RES
         status[STATUS_BAD_EMBEDDING] = STATUS_NONE;
         status[STATUS_BAD_PAIR] = STATUS_NONE;
         status[STATUS_BAD_POSITION] = STATUS_NONE;
+        status[STATUS_BAD_TABLE] = STATUS_NONE;
+        for (int slot = STATUS_SIZE; slot < NUM_STATUS_SLOTS; slot++)
+            status[slot] = 0;
     }
     for (int block = GLOBAL_ID; block < NUM_BLOCKS; block += GLOBAL_SIZE) {
         int first = block*DENSITY_TILE;

@@ -21,6 +21,12 @@
 #endif
 #define DENSITY_RHO_TO_FIXED(x) ((mm_ulong) ((mm_long) ((x)*DENSITY_RHO_SCALE+((x) < 0 ? (mixed) -0.5 : (mixed) 0.5))))
 #define DENSITY_RHO_FROM_FIXED(x) (((mixed) ((mm_long) (x)))/DENSITY_RHO_SCALE)
+/* The |rho| the sums hold: 2^62 units, half their range, so that the parts of many tiles add
+ * up without wrapping (4.2e6 in double precision, 1.1e9 otherwise).  A part or a total
+ * beyond it is reported with the non-finite densities: a wrapped sum would be a silent,
+ * wrong, finite density. */
+#define DENSITY_RHO_LIMIT (((mixed) 4611686018427387904.0)/DENSITY_RHO_SCALE)
+#define DENSITY_RHO_IN_RANGE(x) (fabs((mixed) (x)) < DENSITY_RHO_LIMIT)
 
 /* Atoms per block and per side of a tile. */
 #define DENSITY_TILE 32
@@ -58,8 +64,17 @@
 #define STATUS_BAD_EMBEDDING 2
 #define STATUS_BAD_PAIR 3
 #define STATUS_BAD_POSITION 4
-#define STATUS_SIZE 5
+#define STATUS_BAD_TABLE 5
+#define STATUS_SIZE 6
 #define STATUS_NONE 2147483647
+/* From STATUS_SIZE on, two slots per table t: how many evaluations of an EAM table fell outside
+ * the range its observer watches (STATUS_SIZE+2t: LAMMPS' "density above the table" count),
+ * and one such argument as the bits of a float (STATUS_SIZE+2t+1), for the host to report. */
+#ifdef __CUDA_ARCH__
+#define DENSITY_FLOAT_BITS(x) __float_as_int(x)
+#else
+#define DENSITY_FLOAT_BITS(x) as_int(x)
+#endif
 
 #ifdef USE_PERIODIC
 /* Minimum image of a displacement in OpenMM's reduced triclinic form (a along x, b in the

@@ -25,7 +25,7 @@ KERNEL void computeEmbedding(GLOBAL const int* RESTRICT particleType, GLOBAL con
 #endif
         mixed F = 0, dFdrho = 0;
         COMPUTE_EMBEDDING
-        if (!MIXED_IS_FINITE(rho))
+        if (!MIXED_IS_FINITE(rho) || !DENSITY_RHO_IN_RANGE(rho))
             DENSITY_ATOMIC_MIN(&status[STATUS_BAD_DENSITY], i);
         else if (!MIXED_IS_FINITE(F) || !MIXED_IS_FINITE(dFdrho))
             DENSITY_ATOMIC_MIN(&status[STATUS_BAD_EMBEDDING], i);

@@ -61,9 +61,11 @@ KERNEL void computeDensities(GLOBAL const real4* RESTRICT posq, GLOBAL const int
             if (!diagonal)
                 SYNC_WARPS;
         }
-        if (badValue)
+        if (badValue || !DENSITY_RHO_IN_RANGE(rhoI))
             DENSITY_ATOMIC_MIN(&status[STATUS_BAD_DENSITY], i);
         SYNC_THREADS;
+        if (!diagonal && jLoad < NUM_ATOMS && !DENSITY_RHO_IN_RANGE(rhoY[k]))
+            DENSITY_ATOMIC_MIN(&status[STATUS_BAD_DENSITY], jLoad);
         if (i < NUM_ATOMS)
             ATOMIC_ADD(&rhoFixed[i], DENSITY_RHO_TO_FIXED(rhoI));
         if (!diagonal && jLoad < NUM_ATOMS)

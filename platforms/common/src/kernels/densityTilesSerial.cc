@@ -50,12 +50,14 @@ KERNEL void computeDensitiesSerial(GLOBAL const real4* RESTRICT posq, GLOBAL con
                 rhoY[jj] += weightI*fji;
                 badValue = badValue || !REAL_IS_FINITE(fij) || !REAL_IS_FINITE(fji);
             }
-            if (badValue)
+            if (badValue || !DENSITY_RHO_IN_RANGE(rhoI))
                 DENSITY_ATOMIC_MIN(&status[STATUS_BAD_DENSITY], i);
             ATOMIC_ADD(&rhoFixed[i], DENSITY_RHO_TO_FIXED(rhoI));
         }
         for (int jj = 0; jj < DENSITY_TILE; jj++) {
             const int j = blocks.y*DENSITY_TILE+jj;
+            if (j < NUM_ATOMS && !DENSITY_RHO_IN_RANGE(rhoY[jj]))
+                DENSITY_ATOMIC_MIN(&status[STATUS_BAD_DENSITY], j);
             if (j < NUM_ATOMS && rhoY[jj] != 0)
                 ATOMIC_ADD(&rhoFixed[j], DENSITY_RHO_TO_FIXED(rhoY[jj]));
         }
