@@ -106,10 +106,14 @@ inline Tolerances tolerances(const std::string& platformName) {
             //    tile: ~1e-9 absolute: 1e-8 kJ/mol; and their sum against the total energy
             //    (sameEnergy): ~N 1e-10 kJ/mol off (measured 4e-10 relative at E = -25.7): 1e-9.
             //  - forces against a hand sum: their 2^-32 rounding is absolute, ~1e-10 per atom and
-            //    tile (measured 9e-11 on a pair force of 0.22 in TestSmoothingKernels): 1e-9.
+            //    tile, against pair forces down to 0.036 in TestSmoothingKernels (measured 9.8e-11
+            //    there, 2.7e-9 of it): 1e-8.
             t.energy = t.handEnergy = 1e-10;
             t.sameEnergy = 1e-9;
-            t.handForce = 1e-9;
+            t.handForce = 1e-8;
+            //  - forces that must cancel (a perfect lattice) or agree between two evaluations:
+            //    one unit of the sum is 2.3e-10, and per-tile roundings add a few: 1e-9.
+            t.sameForce = 1e-9;
             t.netForce = 1e-8;
             t.momentum = 1e-8;
             t.handParticleEnergy = 1e-8;
