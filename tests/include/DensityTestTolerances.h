@@ -144,7 +144,9 @@ inline Tolerances tolerances(const std::string& platformName) {
     // ~1e-5 nm (measured 1.4e-5 relative on TestInvariances' energy).
     t.invarianceEnergy = 1e-4;
     t.momentum = 1e-4;
-    t.lammpsForce = 1e-4;
+    // Float pair terms give ~4e-6 of the largest force: 1.0e-4 eV/Angstrom in
+    // TestEAMLammpsBeyondTable's compressed crystal (|F| up to 25): 1e-3.
+    t.lammpsForce = 1e-3;
     return t;
 }
 
