@@ -159,6 +159,8 @@ if(TARGET OpenMMDensityCPU)
         set(labels cluster)
         if(NOT original IN_LIST DENSITY_SLOW_TESTS)
             list(APPEND labels fast)
+        else()
+            list(APPEND labels cluster-slow)  # CI skips these (scripts/test): the fast rows cover the structure
         endif()
         if(behaviour MATCHES "^EAM(Lammps|CopperProperties)")
             list(APPEND labels lammps)

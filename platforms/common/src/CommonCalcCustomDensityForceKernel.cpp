@@ -904,6 +904,7 @@ void CommonCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& contex
 }
 
 void CommonCalcCustomDensityForceKernel::getDiagnostics(ContextImpl& context, std::map<string, string>& diagnostics) {
+    diagnostics["kernel"] = "common";  // as Reference and CPU name theirs ("reference", "cpu")
     for (const auto& entry : lastDiagnostics)
         diagnostics[entry.first] = entry.second;
 }
