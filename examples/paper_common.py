@@ -270,6 +270,31 @@ def surface_tension_from_slope(c, number_density=1.0):
 
 
 # ----------------------------------------------------------------------------- numpy SPH
+
+def load_realisations(path, merge=()):
+    """The saved JSON of an example (`path`) and its records, with the records of the runs in
+    `merge` (other JSON files of the same example) appended.  A seed already in the set is an
+    error: two runs of one seed are not independent realisations."""
+    import json
+    with open(path) as handle:
+        saved = json.load(handle)
+    records = saved["records"]
+
+    def seed_of(record):
+        return record["seed"] if "seed" in record else record["drop"]["seed"]
+
+    seeds = {seed_of(r) for r in records}
+    for other in merge:
+        with open(other) as handle:
+            more = json.load(handle)
+        for record in more["records"]:
+            if seed_of(record) in seeds:
+                sys.exit("--merge: seed %d of %s is already in the set (not independent)" % (seed_of(record), other))
+            records.append(record)
+            seeds.add(seed_of(record))
+    return saved, records
+
+
 def lucy2d_numpy(r, h):
     """Lucy's 2D kernel 5/(pi h^2) (1 + 3q)(1 - q)^3 (q = r/h < 1) and dw/dr."""
     q = np.minimum(np.asarray(r, float) / h, 1.0)

@@ -343,19 +343,7 @@ def main():
     if args.quick:
         print("*** --quick: a short TEST run (N = %d); its numbers are not the result ***" % args.N)
     if args.reanalyse:
-        with open(path) as handle:
-            saved = json.load(handle)
-        records = saved["records"]
-        for other in args.merge:
-            with open(other) as handle:
-                more = json.load(handle)
-            seeds = {r["seed"] if "seed" in r else r["drop"]["seed"] for r in records}
-            for record in more["records"]:
-                seed = record["seed"] if "seed" in record else record["drop"]["seed"]
-                if seed in seeds:
-                    sys.exit("--merge: seed %d of %s is already in the set (not independent)" % (seed, other))
-                records.append(record)
-                seeds.add(seed)
+        saved, records = pc.load_realisations(path, args.merge)
         for key in ("N", "sizes", "quick", "free", "temperature", "h"):
             setattr(args, key, saved["arguments"][key])
         wall, platform_name = saved.get("wall_seconds", float("nan")), saved.get("platform", "?")

@@ -12,6 +12,7 @@
  * per lane (a gather by interval index): the distance decides the row. */
 
 #include "CpuClusterPasses.h"
+#include "CpuTableLookup.h"
 #include <cmath>
 
 #ifndef CPU_CLUSTER_VARIANT
@@ -24,25 +25,6 @@ namespace {
 
 const int W = CPU_CLUSTER_WIDTH;
 const unsigned RowBits = (W >= 32 ? 0xffffffffu : (1u << W) - 1u);
-
-// As CpuDensityPassesImpl.h: interval index and fraction of a distance, clamped to the table.
-inline int locate(double r, double rlo, double invdr, double top, int last, double& t) {
-    double u = (r - rlo) * invdr;
-    u = (u < 0.0 ? 0.0 : u);
-    u = (u > top ? top : u);
-    int k = (int) u;
-    k = (k > last ? last : k);
-    t = u - k;
-    return k;
-}
-
-inline double cubic(const double* __restrict table, int at, double t) {
-    return table[at] + t * (table[at + 1] + t * (table[at + 2] + t * table[at + 3]));
-}
-
-inline double cubicSlope(const double* __restrict table, int at, double t) {
-    return table[at + 1] + t * (2.0 * table[at + 2] + 3.0 * t * table[at + 3]);
-}
 
 inline unsigned rowOf(uint64_t mask, int li) {
     return (unsigned) (mask >> (li * W)) & RowBits;
