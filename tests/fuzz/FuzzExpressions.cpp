@@ -13,9 +13,12 @@
 #include "FuzzCommon.h"
 #include "CustomDensityForce.h"
 #include "internal/DensityExpressions.h"
+#include "internal/DensityModel.h"
+#include "ReferenceTabulatedFunction.h"
 #include "internal/ExpressionErrors.h"
 #include "openmm/TabulatedFunction.h"
 #include <cmath>
+#include <memory>
 #include <cstddef>
 #include <cstdint>
 
@@ -58,7 +61,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         return 0;
     }
     try {
-        DensityExpressions expressions(*force);
+        // OpenMM's Reference evaluators for the tables, as the Reference kernel passes them.
+        auto referenceTables = [](const OpenMM::TabulatedFunction& table) -> Lepton::CustomFunction* {
+            return OpenMM::createReferenceTabulatedFunction(table);
+        };
+        DensityExpressions expressions(std::make_shared<DensityModel>(*force), referenceTables);
         // The exact terms at every pair within the cutoff (coincident particles included).
         std::vector<double> rho(positions.size(), 0.0);
         const std::vector<int>& type = expressions.getParticleTypeIndices();
