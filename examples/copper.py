@@ -122,7 +122,7 @@ def main():
     rows = np.array(rows)
     np.savetxt(os.path.join(args.output, "copper_melting.txt"), rows,
                header="T_set(K) T_measured(K) volume(A^3/atom) potential_energy(eV/atom)")
-    print("out-of-table density evaluations (LAMMPS-style extrapolation): %d" % eam.numOutOfRange(system))
+    print("out-of-table density evaluations (LAMMPS-style extrapolation): %d" % eam.numOutOfRange(simulation))
 
     analyse(rows)
     plot(rows, args, n, log_path)

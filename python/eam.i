@@ -121,9 +121,6 @@ public:
                                     CustomDensityForce::NonbondedMethod method = CustomDensityForce::CutoffPeriodic) const;
 };
 
-long long getNumTableEvaluationsOutOfRange(const CustomDensityForce& force);
-void resetTableEvaluationsOutOfRange(const CustomDensityForce& force);
-
 class LammpsSplineFunction : public OpenMM::TabulatedFunction {
 public:
     enum Extrapolation {
@@ -139,9 +136,7 @@ public:
     const std::string& getDescription() const;
     double evaluateDerivative(double x) const;
     double evaluateSecondDerivative(double x) const;
-    long long getNumOutOfRange() const;
-    double getFirstOutOfRangeArgument() const;
-    void resetOutOfRangeCount() const;
+    bool endsShortOfLimit() const;
 };
 
 } // namespace DensityPlugin

@@ -169,12 +169,29 @@ always ``platform``; on Reference ``particles``, ``pairs``, ``types``, ``functio
 small systems run on one), ``tabulated`` (1 when f and phi come from the checked tables),
 ``tables`` (the grid and its largest error, relative to the bound 1e-10), ``listBuilds``,
 ``tableBuilds``, ``listEntries`` / ``listPadding`` (listed pairs, padding included),
-``exactPairs``, ``memoryBytes``, ``embedding0`` ... (the F tables per type).  Useful to check
-that a model is tabulated, and how much each step rebuilds::
+``exactPairs``, ``memoryBytes``, ``embedding0`` ... (the F tables per type); on every platform
+``tableEvaluationsOutOfRange`` (:meth:`getNumTableEvaluationsOutOfRange`) and, when it is not 0,
+``firstOutOfRangeArgument`` and ``firstOutOfRangeTable``.  Useful to check that a model is
+tabulated, and how much each step rebuilds::
 
     context.getState(getEnergy=True)
     info = force.getKernelDiagnostics(context)
     print(info['isa'], info['tables'])")
+
+DENSITY_DOC(getNumTableEvaluationsOutOfRange,
+"getNumTableEvaluationsOutOfRange(self, context) -> int
+
+How many evaluations of an EAM embedding table (LammpsSplineFunction, Embedding) this
+Context made outside the table, at densities below 0 or above rho_max (continued as LAMMPS
+does), since the Context was made or the count reset.  The count is the Context's own; each
+evaluation of the force (energy or forces, a step, getDensities, getParticleVirials) counts
+the particles whose density is outside the table, getParticleEnergies counts them twice.  The
+first case prints one warning.  openmmdensity.eam.numOutOfRange(simulation) calls it.")
+
+DENSITY_DOC(resetTableEvaluationsOutOfRange,
+"resetTableEvaluationsOutOfRange(self, context)
+
+Set the Context's count of getNumTableEvaluationsOutOfRange to 0 (and re-arm its warning).")
 
 DENSITY_DOC(getParticleEnergies,
 "getParticleEnergies(self, context) -> numpy.ndarray

@@ -227,7 +227,7 @@ void testCopper() {
         auto make = [&]() { return cu.createForce(elements, lammps); };
         long long outOfRange = 0;
         map<string, string> info = compareWithReference(make, positions, box, what, -1, -1,
-                                                        [&](Run& run) { outOfRange = getNumTableEvaluationsOutOfRange(*run.force); });
+                                                        [&](Run& run) { outOfRange = run.force->getNumTableEvaluationsOutOfRange(*run.context); });
         // The tables' knots are every 0.01 Angstrom = 0.001 nm of r (the expressions call them at 10 r).
         int intervals = (int) infoNumber(info, "intervals");
         double rlo = infoNumber(info, "rlo"), spacing = (cu.getCutoff() - rlo) / intervals;

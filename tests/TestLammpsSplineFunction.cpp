@@ -80,7 +80,6 @@ void testKnotsAndContinuity() {
             expected = ((values[k - 2] - values[k + 2]) + 8 * (values[k + 1] - values[k - 1])) / 12 / dx;
         ASSERT_EQUAL_TOL(expected, f.evaluateDerivative(k * dx), 1e-12);
     }
-    ASSERT_EQUAL(0, (int) f.getNumOutOfRange());
 }
 
 void testBeyondTheTable() {
@@ -94,37 +93,26 @@ void testBeyondTheTable() {
     ASSERT_EQUAL_TOL(values[n - 1], radial.evaluate(end + 0.05, &slope), 1e-14);
     double endSlope = radial.evaluateDerivative(end);
     ASSERT_EQUAL_TOL(endSlope, slope, 1e-14);  // LAMMPS holds the fraction at 1: the end slope
-    ASSERT_EQUAL(0, (int) radial.getNumOutOfRange());  // within one spacing of the end: not counted
     ASSERT_EQUAL_TOL(values[n - 1], radial.evaluate(end + 0.3), 1e-14);
-    ASSERT_EQUAL(1, (int) radial.getNumOutOfRange());
     ASSERT_EQUAL(0.0, radial.evaluate(end + 0.35, &slope));
     ASSERT_EQUAL(0.0, slope);
     ASSERT_EQUAL(0.0, radial.evaluate(50.0, &slope));
-    ASSERT_EQUAL(1, (int) radial.getNumOutOfRange());  // beyond the cutoff is zero by design
+    // The gap before the cutoff is known from the table (EAMPotential::createForce warns);
+    // one spacing of held value past the last point is LAMMPS' usual layout, not a gap.
+    ASSERT(radial.endsShortOfLimit());
+    ASSERT(!LammpsSplineFunction(values, dx, LammpsSplineFunction::Radial, end + dx).endsShortOfLimit());
 
     // Embedding: linear beyond rho_max with the end slope.
     LammpsSplineFunction embedding(values, dx, LammpsSplineFunction::Embedding, end, "test F");
     double fEnd = embedding.evaluate(end, &endSlope);
-    ASSERT_EQUAL(0, (int) embedding.getNumOutOfRange());
     for (double x : {end + 0.01, end + 1.0, end + 10.0}) {
         ASSERT_EQUAL_TOL(fEnd + endSlope * (x - end), embedding.evaluate(x, &slope), 1e-13);
         ASSERT_EQUAL_TOL(endSlope, slope, 1e-14);
     }
-    ASSERT_EQUAL(3, (int) embedding.getNumOutOfRange());
-    ASSERT_EQUAL_TOL(end + 0.01, embedding.getFirstOutOfRangeArgument(), 1e-15);
     // Below zero the first cubic goes on.
     double below = embedding.evaluate(-0.05);
     ASSERT(std::isfinite(below));
-    ASSERT_EQUAL(4, (int) embedding.getNumOutOfRange());
-    // Copies share the count (a Context evaluates copies of the force's functions).
-    std::unique_ptr<LammpsSplineFunction> copy(embedding.Copy());
-    copy->evaluate(end + 2.0);
-    ASSERT_EQUAL(5, (int) embedding.getNumOutOfRange());
-    // The derivative alone does not count: it goes with a value already counted.
-    copy->evaluateDerivative(end + 2.0);
-    ASSERT_EQUAL(5, (int) embedding.getNumOutOfRange());
-    embedding.resetOutOfRangeCount();
-    ASSERT_EQUAL(0, (int) copy->getNumOutOfRange());
+    ASSERT(!embedding.endsShortOfLimit());  // only radial tables have a gap
 
     // The same table with rho_max one spacing past the table's end (as LAMMPS sets it up for
     // funcfl files): F is held at the last value up to rho_max, then grows linearly.

@@ -161,10 +161,26 @@ public:
      * come from its checked tables), "tables" (their grid and largest error), "listBuilds",
      * "tableBuilds", "memoryBytes", "listEntries", "listPadding", "listSegments",
      * "longestSegment", "exactPairs", "embedding0"... (the F tables per type) and, when
-     * tabulated, "intervals", "rlo", "errorRatio", "exactIntervals".  For diagnostics and
-     * benchmarks; the keys may grow.  Safe to call from several threads for different Contexts.
+     * tabulated, "intervals", "rlo", "errorRatio", "exactIntervals".  Every kernel adds
+     * "tableEvaluationsOutOfRange" (getNumTableEvaluationsOutOfRange()) and, when it is not 0,
+     * "firstOutOfRangeArgument" and "firstOutOfRangeTable" (the first such argument and its
+     * table's description).  For diagnostics and benchmarks; the keys may grow.  Safe to call
+     * from several threads for different Contexts.
      */
     std::map<std::string, std::string> getKernelDiagnostics(OpenMM::Context& context) const;
+    /**
+     * How many evaluations of an EAM embedding table (a LammpsSplineFunction with Embedding
+     * extrapolation) this Context's kernel made outside the table, at densities below 0 or
+     * above rho_max, which the table continues as LAMMPS does, since the Context was made or
+     * the count reset.  The count is the Context's own: other Contexts on the same force count
+     * apart.  Each evaluation of the force (a State with energy or forces, an integration step,
+     * getDensities(), getParticleVirials()) evaluates each particle's F once, so it counts the
+     * particles whose density is outside the table; getParticleEnergies() evaluates F a second
+     * time for its shares.  The first case prints one warning on stderr.
+     */
+    long long getNumTableEvaluationsOutOfRange(OpenMM::Context& context) const;
+    /** Set the Context's count of getNumTableEvaluationsOutOfRange() to 0 (and re-arm its warning). */
+    void resetTableEvaluationsOutOfRange(OpenMM::Context& context) const;
     /** Copy particle parameters (types, weights) into a Context after changing them here. */
     void updateParametersInContext(OpenMM::Context& context);
     bool usesPeriodicBoundaryConditions() const override;

@@ -4,6 +4,7 @@
 /* Abstract kernel through which CustomDensityForceImpl drives a platform. */
 
 #include "CustomDensityForce.h"
+#include "internal/TableRangeCounts.h"
 #include "openmm/KernelImpl.h"
 #include "openmm/OpenMMException.h"
 #include "openmm/Platform.h"
@@ -45,6 +46,15 @@ public:
      * CustomDensityForce::getKernelDiagnostics).  The caller adds "platform". */
     virtual void getDiagnostics(OpenMM::ContextImpl& context, std::map<std::string, std::string>& diagnostics) {
     }
+    /** This kernel's (its Context's) count of table evaluations outside their range: every
+     * kernel records into it the evaluations it makes (host kernels through
+     * DensityExpressions, device kernels by handing over their device counts). */
+    TableRangeCounts& getTableRangeCounts() {
+        return tableRangeCounts;
+    }
+
+private:
+    TableRangeCounts tableRangeCounts;
 };
 
 } // namespace DensityPlugin

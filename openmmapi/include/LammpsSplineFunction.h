@@ -6,7 +6,6 @@
 
 #include "openmm/TabulatedFunction.h"
 #include "internal/windowsExportDensity.h"
-#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,12 +37,13 @@ class PiecewiseCubicFunction;
  *    value grows linearly, F += F'(end) (rho - rho_max), LAMMPS' guard for densities
  *    above the table after a close approach.
  *
- * Every evaluation outside the table (Embedding: x < 0 or x > limit; Radial: more than
- * one spacing past the last point but inside the cutoff, i.e. a table that ends short of
- * the cutoff) is counted.  The count is shared by all copies of the
- * function (a Context works on copies of a force's functions), so it can be read from the
- * function held by the force: getNumOutOfRange().  The first such evaluation also prints
- * one warning on stderr (per function and its copies), naming the function's description.
+ * Evaluating the function changes nothing: it keeps no counts.  A Context counts, per
+ * Context, the evaluations of an Embedding table outside [0, rho_max] that its kernel makes
+ * (CustomDensityForce::getNumTableEvaluationsOutOfRange, getKernelDiagnostics, in Python
+ * openmmdensity.eam.numOutOfRange) and warns once about the first.  A Radial table that ends
+ * more than a spacing short of its cutoff holds its last value up to the cutoff, as LAMMPS
+ * does; EAMPotential::createForce warns about such a table when it builds the force
+ * (endsShortOfLimit()).
  */
 class OPENMM_EXPORT_DENSITY LammpsSplineFunction : public OpenMM::TabulatedFunction {
 public:
@@ -58,7 +58,7 @@ public:
      * @param extrapolation Radial or Embedding
      * @param limit        Radial: the cutoff (f = 0 for x >= limit); Embedding: rho_max,
      *                     past which F grows linearly
-     * @param description  a name used in the warning about evaluations outside the table
+     * @param description  a name used in warnings about the table
      */
     LammpsSplineFunction(const std::vector<double>& values, double spacing, Extrapolation extrapolation,
                          double limit, const std::string& description = "");
@@ -80,37 +80,32 @@ public:
     const std::string& getDescription() const {
         return data->description;
     }
-    /** Replace the table (the counter of out-of-range evaluations is kept). */
+    /** Whether a Radial table ends more than one spacing short of its cutoff (the last value
+     * is then held over the gap, as LAMMPS does); a cutoff one spacing past the last point, to
+     * round-off, is LAMMPS' usual layout. */
+    bool endsShortOfLimit() const {
+        return data->extrapolation == Radial && data->values.size() * data->spacing * (1.0 + 1e-12) < data->limit;
+    }
+    /** Replace the table. */
     void setFunctionParameters(const std::vector<double>& values, double spacing, Extrapolation extrapolation, double limit);
     void setDescription(const std::string& description);
 
-    /** The value at x; if derivative is not NULL it receives df/dx.  Counts out-of-range x. */
+    /** The value at x; if derivative is not NULL it receives df/dx. */
     double evaluate(double x, double* derivative = NULL) const;
-    /** df/dx at x, without counting x as out of range (the value's evaluation does). */
+    /** df/dx at x. */
     double evaluateDerivative(double x) const;
     /** d^2f/dx^2 of the cubic used at x (zero where value and slope are held constant). */
     double evaluateSecondDerivative(double x) const;
 
-    /** How many evaluations (of the value) fell outside the table, in this function and all its copies. */
-    long long getNumOutOfRange() const {
-        return counter->count.load();
-    }
-    /** The x of the first evaluation counted by getNumOutOfRange() (0 if none). */
-    double getFirstOutOfRangeArgument() const {
-        return counter->first.load();
-    }
-    /** Reset the count (and re-arm the warning). */
-    void resetOutOfRangeCount() const;
-
     /**
      * The same function as a generic piecewise cubic (the form every platform evaluates,
-     * see internal/PiecewiseCubicFunction.h); its evaluations outside the table are counted
-     * here (getNumOutOfRange()) as this function's own are.  The caller owns it.
+     * see internal/PiecewiseCubicFunction.h); an Embedding table's watches [0, rho_max], so
+     * that kernels count the densities outside it.  The caller owns it.
      */
     PiecewiseCubicFunction* createPiecewiseCubic() const;
 
     LammpsSplineFunction* Copy() const override;
-    /** Equal when table, spacing, extrapolation and limit are equal (description and counter aside). */
+    /** Equal when table, spacing, extrapolation and limit are equal (description aside). */
     bool operator==(const OpenMM::TabulatedFunction& other) const override;
 
 private:
@@ -123,18 +118,10 @@ private:
         // (the layout of evaluatePiecewiseCubic).
         std::vector<double> cubic;
     };
-    struct Counter {
-        std::atomic<long long> count{0};
-        std::atomic<double> first{0.0};
-        std::atomic<bool> warned{false};
-    };
     void build(const std::vector<double>& values, double spacing, Extrapolation extrapolation, double limit,
                const std::string& description);
-    void countOutOfRange(double x) const;
-    double compute(double x, double* derivative, bool count) const;
     // Tables are immutable once built and shared between copies; setFunctionParameters replaces them.
     std::shared_ptr<const Data> data;
-    std::shared_ptr<Counter> counter;
 };
 
 } // namespace DensityPlugin

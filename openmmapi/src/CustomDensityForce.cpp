@@ -286,6 +286,16 @@ std::map<std::string, std::string> CustomDensityForce::getKernelDiagnostics(Cont
         .getKernelDiagnostics(const_cast<CustomDensityForce*>(this)->getContextImpl(context));
 }
 
+long long CustomDensityForce::getNumTableEvaluationsOutOfRange(Context& context) const {
+    return dynamic_cast<CustomDensityForceImpl&>(const_cast<CustomDensityForce*>(this)->getImplInContext(context))
+        .getNumTableEvaluationsOutOfRange();
+}
+
+void CustomDensityForce::resetTableEvaluationsOutOfRange(Context& context) const {
+    dynamic_cast<CustomDensityForceImpl&>(const_cast<CustomDensityForce*>(this)->getImplInContext(context))
+        .resetTableEvaluationsOutOfRange();
+}
+
 void CustomDensityForce::updateParametersInContext(Context& context) {
     dynamic_cast<CustomDensityForceImpl&>(getImplInContext(context)).updateParametersInContext(getContextImpl(context));
 }

@@ -83,9 +83,19 @@ vector<double> CustomDensityForceImpl::getParticleEnergies(ContextImpl& context)
 
 map<string, string> CustomDensityForceImpl::getKernelDiagnostics(ContextImpl& context) {
     map<string, string> diagnostics;
-    kernel.getAs<CalcCustomDensityForceKernel>().getDiagnostics(context, diagnostics);
+    CalcCustomDensityForceKernel& k = kernel.getAs<CalcCustomDensityForceKernel>();
+    k.getDiagnostics(context, diagnostics);
+    k.getTableRangeCounts().addDiagnostics(diagnostics);
     diagnostics["platform"] = context.getPlatform().getName();
     return diagnostics;
+}
+
+long long CustomDensityForceImpl::getNumTableEvaluationsOutOfRange() {
+    return kernel.getAs<CalcCustomDensityForceKernel>().getTableRangeCounts().getCount();
+}
+
+void CustomDensityForceImpl::resetTableEvaluationsOutOfRange() {
+    kernel.getAs<CalcCustomDensityForceKernel>().getTableRangeCounts().reset();
 }
 
 void CustomDensityForceImpl::updateParametersInContext(ContextImpl& context) {

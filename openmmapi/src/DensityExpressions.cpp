@@ -13,16 +13,19 @@ using std::vector;
 
 namespace {
 
-/** Lepton's view of a PiecewiseCubicFunction (which must outlive it). */
+/** Lepton's view of a PiecewiseCubicFunction (which must outlive it, as counts must); a value
+ * outside its watched range is counted in counts (if not NULL). */
 class PiecewiseCubicLeptonFunction : public Lepton::CustomFunction {
 public:
-    explicit PiecewiseCubicLeptonFunction(const PiecewiseCubicFunction& function) : function(function) {
+    PiecewiseCubicLeptonFunction(const PiecewiseCubicFunction& function, TableRangeCounts* counts)
+        : function(function), counts(counts) {
     }
     int getNumArguments() const override {
         return 1;
     }
     double evaluate(const double* arguments) const override {
-        function.observe(arguments[0]);
+        if (counts != NULL)
+            counts->record(function, arguments[0]);
         double derivative;
         return function.evaluate(arguments[0], derivative);
     }
@@ -38,10 +41,11 @@ public:
         return 0.0;
     }
     Lepton::CustomFunction* clone() const override {
-        return new PiecewiseCubicLeptonFunction(function);
+        return new PiecewiseCubicLeptonFunction(function, counts);
     }
 private:
     const PiecewiseCubicFunction& function;
+    TableRangeCounts* counts;
 };
 
 /** The number of values along each argument of a discrete table (empty for other tables). */
@@ -66,13 +70,14 @@ vector<int> discreteTableSizes(const OpenMM::TabulatedFunction& table) {
 /** The evaluators of the model's tables, by name; deletes them when it goes (Lepton clones what it keeps). */
 struct TableEvaluators {
     map<string, Lepton::CustomFunction*> byName;
-    TableEvaluators(const DensityModel& model, TableEvaluatorMaker makeTableEvaluator) {
+    TableEvaluators(const DensityModel& model, TableEvaluatorMaker makeTableEvaluator, TableRangeCounts* rangeCounts) {
         for (int i = 0; i < model.getNumTables(); i++) {
             const OpenMM::TabulatedFunction& table = model.getTable(i);
             const PiecewiseCubicFunction* cubic = dynamic_cast<const PiecewiseCubicFunction*>(&table);
             // Guarded: an exception (a Discrete1DFunction indexed past its end) must not leave
             // Lepton's code or a worker thread; it is recorded, naming the table.
-            Lepton::CustomFunction* evaluator = cubic != NULL ? new PiecewiseCubicLeptonFunction(*cubic) : makeTableEvaluator(table);
+            Lepton::CustomFunction* evaluator = cubic != NULL ? new PiecewiseCubicLeptonFunction(*cubic, rangeCounts)
+                                                                   : makeTableEvaluator(table);
             byName[model.getTableName(i)] = new GuardedTableFunction(model.getTableName(i), evaluator, discreteTableSizes(table));
         }
     }
@@ -104,9 +109,10 @@ struct TableEvaluators {
 
 } // namespace
 
-DensityExpressions::DensityExpressions(std::shared_ptr<DensityModel> model, TableEvaluatorMaker makeTableEvaluator)
+DensityExpressions::DensityExpressions(std::shared_ptr<DensityModel> model, TableEvaluatorMaker makeTableEvaluator,
+                                       TableRangeCounts* rangeCounts)
     : model(model) {
-    TableEvaluators tables(*model, makeTableEvaluator);
+    TableEvaluators tables(*model, makeTableEvaluator, rangeCounts);
     parameterValues = model->getParameterDefaults();
     functions.resize(model->getNumFunctions());
     for (int i = 0; i < model->getNumFunctions(); i++) {

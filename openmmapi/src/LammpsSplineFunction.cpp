@@ -7,7 +7,6 @@
 #include "openmm/OpenMMException.h"
 #include <algorithm>
 #include <cmath>
-#include <iostream>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -17,17 +16,8 @@ using namespace OpenMM;
 using std::string;
 using std::vector;
 
-namespace {
-string numberText(double x) {
-    std::stringstream s;
-    s << x;
-    return s.str();
-}
-} // namespace
-
 LammpsSplineFunction::LammpsSplineFunction(const vector<double>& values, double spacing, Extrapolation extrapolation,
-                                           double limit, const string& description)
-    : counter(std::make_shared<Counter>()) {
+                                           double limit, const string& description) {
     build(values, spacing, extrapolation, limit, description);
 }
 
@@ -100,35 +90,7 @@ void LammpsSplineFunction::setDescription(const string& description) {
     build(data->values, data->spacing, data->extrapolation, data->limit, description);
 }
 
-void LammpsSplineFunction::countOutOfRange(double x) const {
-    if (counter->count.fetch_add(1) == 0)
-        counter->first.store(x);
-    if (!counter->warned.exchange(true)) {
-        const Data& d = *data;
-        std::stringstream message;
-        message << "openmm-density warning: LammpsSplineFunction";
-        if (!d.description.empty())
-            message << " '" << d.description << "'";
-        if (d.extrapolation == Embedding)
-            message << " evaluated at " << x << (x < 0 ? ", below 0" : ", above rho_max = ") << (x < 0 ? "" : numberText(d.limit))
-                    << "; continuing as LAMMPS does (the end cubic below, linearly with the end slope above). "
-                       "Further cases are only counted (LammpsSplineFunction::getNumOutOfRange).";
-        else
-            message << " evaluated at " << x << ", more than a spacing past its last table point " << (d.values.size() - 1) * d.spacing
-                    << " but inside the cutoff " << d.limit
-                    << "; the last value is used, as LAMMPS does. Further cases are only counted "
-                       "(LammpsSplineFunction::getNumOutOfRange).";
-        std::cerr << message.str() << std::endl;
-    }
-}
-
-void LammpsSplineFunction::resetOutOfRangeCount() const {
-    counter->count.store(0);
-    counter->first.store(0.0);
-    counter->warned.store(false);
-}
-
-double LammpsSplineFunction::compute(double x, double* derivative, bool count) const {
+double LammpsSplineFunction::evaluate(double x, double* derivative) const {
     const Data& d = *data;
     const bool radial = (d.extrapolation == Radial);
     const double infinity = std::numeric_limits<double>::infinity();
@@ -137,20 +99,12 @@ double LammpsSplineFunction::compute(double x, double* derivative, bool count) c
                                           radial ? infinity : d.limit, x, slope);
     if (derivative != NULL)
         *derivative = slope;
-    // Tables commonly end one spacing short of the cutoff, and LAMMPS then holds the last
-    // value over that last bit: count only arguments beyond it.
-    if (count && (radial ? (x < d.limit && x > d.values.size() * d.spacing) : (x < 0 || x > d.limit)))
-        countOutOfRange(x);
     return value;
-}
-
-double LammpsSplineFunction::evaluate(double x, double* derivative) const {
-    return compute(x, derivative, true);
 }
 
 double LammpsSplineFunction::evaluateDerivative(double x) const {
     double slope;
-    compute(x, &slope, false);
+    evaluate(x, &slope);
     return slope;
 }
 
@@ -165,19 +119,15 @@ PiecewiseCubicFunction* LammpsSplineFunction::createPiecewiseCubic() const {
     const double infinity = std::numeric_limits<double>::infinity();
     PiecewiseCubicFunction* cubic =
         new PiecewiseCubicFunction(d.cubic, 0.0, d.spacing, radial ? d.limit : infinity, radial ? infinity : d.limit);
-    // The range outside which evaluations are counted (see compute()); the observer shares
-    // this function's counter.
-    std::shared_ptr<LammpsSplineFunction> self(Copy());
-    if (radial)
-        cubic->setObserver(-infinity, d.values.size() * d.spacing, [self](double x) { self->countOutOfRange(x); });
-    else
-        cubic->setObserver(0.0, d.limit, [self](double x) { self->countOutOfRange(x); });
+    // Densities outside [0, rho_max] are counted per Context (TableRangeCounts); a radial
+    // table's gap before its cutoff is known when the force is built (endsShortOfLimit()).
+    if (!radial)
+        cubic->setWatchedRange(0.0, d.limit, d.description.empty() ? string("LammpsSplineFunction (embedding)") : d.description);
     return cubic;
 }
 
 LammpsSplineFunction* LammpsSplineFunction::Copy() const {
-    LammpsSplineFunction* copy = new LammpsSplineFunction(*this);  // shares the tables and the counter
-    return copy;
+    return new LammpsSplineFunction(*this);  // shares the immutable tables
 }
 
 bool LammpsSplineFunction::operator==(const TabulatedFunction& other) const {

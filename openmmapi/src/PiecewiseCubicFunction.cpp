@@ -32,10 +32,10 @@ double PiecewiseCubicFunction::evaluateSecondDerivative(double x) const {
     return (2.0 * a[2] + 6.0 * t * a[3]) * inverseSpacing * inverseSpacing;
 }
 
-void PiecewiseCubicFunction::setObserver(double low, double high, const std::function<void(double)>& function) {
+void PiecewiseCubicFunction::setWatchedRange(double low, double high, const std::string& description) {
     watchedLow = low;
     watchedHigh = high;
-    observer = function;
+    watchDescription = description;
 }
 
 PiecewiseCubicFunction* PiecewiseCubicFunction::Copy() const {

@@ -29,7 +29,8 @@ element list of LAMMPS' ``pair_coeff * * file.eam.alloy Cu Ni`` (any subset, any
 
 Per-atom energies (LAMMPS' ``compute pe/atom``) and per-atom stresses (``compute
 stress/atom``) are :func:`atomEnergies` and :func:`atomStresses`.  Densities above an
-embedding table's end are continued as LAMMPS does and counted: :func:`numOutOfRange`.
+embedding table's end are continued as LAMMPS does and counted per Context:
+:func:`numOutOfRange` (``numOutOfRange(simulation)``).
 """
 import os as _os
 
@@ -38,9 +39,7 @@ import openmm as _openmm
 from openmm import unit as _unit
 
 from . import _units
-from .openmmdensity import (CustomDensityForce, LammpsSplineFunction, _EAMPotential,
-                            getNumTableEvaluationsOutOfRange as _numOutOfRange,
-                            resetTableEvaluationsOutOfRange as _resetOutOfRange)
+from .openmmdensity import CustomDensityForce, LammpsSplineFunction, _EAMPotential
 
 __all__ = ["EAMPotential", "LammpsSplineFunction", "atomEnergies", "atomStresses",
            "numOutOfRange", "resetOutOfRange", "KJ_PER_EV", "BAR_A3_PER_EV_LAMMPS"]
@@ -247,12 +246,32 @@ def atomStresses(context, forceOrSystem, lammpsUnits=False):
     return virials
 
 
-def numOutOfRange(forceOrSystem):
-    """How many table evaluations fell outside the tables (densities above rho_max, mostly,
-    continued linearly as LAMMPS does) since the force was made or reset."""
-    return _numOutOfRange(_eamForce(forceOrSystem))
+def _contextAndForce(contextOrSimulation, forceOrSystem, name):
+    """The Context (of a Simulation) and the CustomDensityForce (given, of a System, or the
+    Context's System's first)."""
+    context = getattr(contextOrSimulation, "context", contextOrSimulation)
+    if not isinstance(context, _openmm.Context):
+        if forceOrSystem is None and (isinstance(context, _openmm.System) or CustomDensityForce.isinstance(context)):
+            # The form of release 0.1, when the counts were kept in the force's tables.
+            raise TypeError("%s(forceOrSystem) is gone: the counts belong to a Context now; call "
+                            "%s(context_or_simulation, force) (the force may be left out)" % (name, name))
+        raise TypeError("%s: expected a Context or a Simulation, got %r" % (name, contextOrSimulation))
+    return context, _eamForce(context.getSystem() if forceOrSystem is None else forceOrSystem)
 
 
-def resetOutOfRange(forceOrSystem):
-    """Reset the counts of :func:`numOutOfRange` (and re-arm the one-time warning)."""
-    _resetOutOfRange(_eamForce(forceOrSystem))
+def numOutOfRange(contextOrSimulation, forceOrSystem=None):
+    """How many evaluations of the force's EAM embedding tables in this Context fell outside
+    them (densities below 0 or above rho_max, continued as LAMMPS does) since the Context was
+    made or :func:`resetOutOfRange` was called: each force evaluation (an energy or forces, a
+    step, ``getDensities``) counts the atoms whose density is outside the table.  The count is
+    the Context's own (``force.getNumTableEvaluationsOutOfRange(context)``); the first case
+    prints a warning.  ``forceOrSystem`` defaults to the Context's System's first
+    CustomDensityForce."""
+    context, force = _contextAndForce(contextOrSimulation, forceOrSystem, "numOutOfRange")
+    return force.getNumTableEvaluationsOutOfRange(context)
+
+
+def resetOutOfRange(contextOrSimulation, forceOrSystem=None):
+    """Set the Context's count of :func:`numOutOfRange` to 0 (and re-arm its warning)."""
+    context, force = _contextAndForce(contextOrSimulation, forceOrSystem, "resetOutOfRange")
+    force.resetTableEvaluationsOutOfRange(context)

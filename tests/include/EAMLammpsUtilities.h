@@ -100,7 +100,8 @@ struct Result {
     double energy = 0;
     std::vector<Vec3> forces;
     std::vector<double> atomEnergies;
-    // OpenMM only: the densities, and how many table evaluations fell outside the tables.
+    // OpenMM only: the densities, and how many table evaluations fell outside the tables in
+    // the Context's one evaluation of energy and forces (the Context's own count).
     std::vector<double> densities;
     long long outOfRange = 0;
 };
@@ -302,6 +303,7 @@ inline Result runOpenMM(const std::string& platformName, const Configuration& c,
         positions.push_back(p / nm);
     context.setPositions(positions);
     State state = context.getState(State::Energy | State::Forces);
+    long long outOfRange = force->getNumTableEvaluationsOutOfRange(context);
     const double kj = DensityPlugin::EAMPotential::KJPerEV;
     Result result;
     result.energy = state.getPotentialEnergy() / kj;
@@ -310,7 +312,7 @@ inline Result runOpenMM(const std::string& platformName, const Configuration& c,
     for (double e : force->getParticleEnergies(context))
         result.atomEnergies.push_back(e / kj);
     result.densities = force->getDensities(context);
-    result.outOfRange = DensityPlugin::getNumTableEvaluationsOutOfRange(*force);
+    result.outOfRange = outOfRange;
     return result;
 }
 

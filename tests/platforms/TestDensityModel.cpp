@@ -90,11 +90,13 @@ static void testPiecewiseCubic() {
             require(fabs(d1 - d2) <= 1e-13 * (1 + fabs(d1)), "derivative at " + to_string(x));
             require(fabs(spline.evaluateSecondDerivative(x) - cubic->evaluateSecondDerivative(x)) <= 1e-12, "second derivative");
         }
-        // Its evaluations outside the table are counted by the spline it came from.
-        spline.resetOutOfRangeCount();
-        cubic->observe(kind == LammpsSplineFunction::Radial ? 2.05 : 1.95);
-        cubic->observe(1.0);
-        require(spline.getNumOutOfRange() == 1, "out-of-range evaluations of the cubic are counted by the spline");
+        // An embedding table's cubic watches [0, rho_max] (kernels count densities outside it,
+        // per Context); a radial one watches nothing (its gap is known when the force is built).
+        bool embedding = (kind == LammpsSplineFunction::Embedding);
+        require(cubic->isWatched() == embedding, "only embedding tables are watched");
+        require(cubic->isWatchedOutside(1.95) == embedding && cubic->isWatchedOutside(-0.01) == embedding &&
+                    !cubic->isWatchedOutside(1.0) && !cubic->isWatchedOutside(0.0) && !cubic->isWatchedOutside(1.9),
+                "the watched range of the cubic is [0, rho_max]");
     }
 }
 

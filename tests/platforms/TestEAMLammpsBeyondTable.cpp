@@ -2,8 +2,9 @@
  * pass rho_max, where LAMMPS continues F linearly with its end slope.  Parity with LAMMPS
  * there for a funcfl file (Cu_u3.eam, whose LAMMPS grid ends one spacing below rho_max, so
  * F is also held constant over that last spacing) and a setfl file (CuNi.eam.alloy), and
- * the out-of-range evaluations are counted (getNumTableEvaluationsOutOfRange) while an
- * uncompressed crystal counts none. */
+ * the Context counts one out-of-range evaluation per density above rho_max in an evaluation
+ * of energy and forces (getNumTableEvaluationsOutOfRange) while an uncompressed crystal
+ * counts none. */
 
 #include "EAMLammpsUtilities.h"
 
@@ -19,7 +20,7 @@ void checkPastRhoMax(const string& platform, const string& name, const Result& l
     std::cout << name << ": " << above << " of " << ours.densities.size() << " densities above rho_max " << rhomax
               << "; out-of-range evaluations counted: " << ours.outOfRange << std::endl;
     ASSERT(above > 10 && above < (int) ours.densities.size() - 10);
-    ASSERT(ours.outOfRange >= above);
+    ASSERT_EQUAL(above, (int) ours.outOfRange);
     assertParity(platform, name + " compressed past rho_max", lammps, ours);
 }
 

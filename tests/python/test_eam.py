@@ -139,8 +139,8 @@ def test_copper_topology_matches_lammps():
     force = openmmdensity.CustomDensityForce.cast(system.getForce(0))
     assert force.getNonbondedMethod() == openmmdensity.CustomDensityForce.CutoffPeriodic
     lammps = run_lammps(x, [0] * len(x), L, "eam", ["1 1 " + potential_path("Cu_u3.eam")], 1)
-    assert_parity(lammps, system, x)
-    assert eam.numOutOfRange(system) == 0
+    context = assert_parity(lammps, system, x)
+    assert eam.numOutOfRange(context) == 0
 
 
 def test_alloy_from_pdb_matches_lammps(tmp_path):
@@ -193,13 +193,38 @@ def test_element_lookup():
 
 
 def test_overflow_counter():
+    # Counts of densities above rho_max belong to a Context: one per atom above it per evaluation.
     cu = eam.EAMPotential(potential_path("Cu_u3.eam"))
-    x, L = fcc(2.44, 5, seed=4)   # compressed far past rho_max
-    system = cu.createSystem(topology_of(["Cu"] * len(x), L))
-    openmm_state(system, x)
-    assert eam.numOutOfRange(system) > 0
-    eam.resetOutOfRange(system)
-    assert eam.numOutOfRange(system) == 0
+    x, L = fcc(2.44, 5, seed=4)   # compressed: some densities past rho_max = 0.25
+    topology = topology_of(["Cu"] * len(x), L)
+    system = cu.createSystem(topology)
+    force = openmmdensity.CustomDensityForce.cast(system.getForce(0))
+    context, _, _ = openmm_state(system, x)
+    other = openmm.Context(system, openmm.VerletIntegrator(0.001), openmm.Platform.getPlatformByName("Reference"))
+    other.setPositions(x / 10)
+    rho = force.getDensities(other)           # one evaluation in the other Context
+    above = int(numpy.sum(rho > 0.25))
+    assert 10 < above < len(x) - 10
+    assert eam.numOutOfRange(context) == above     # its one energy-and-forces evaluation
+    assert eam.numOutOfRange(other, force) == above
+    assert force.getNumTableEvaluationsOutOfRange(context) == above
+    assert force.getKernelDiagnostics(context)["tableEvaluationsOutOfRange"] == str(above)
+    other.getState(getForces=True)
+    assert eam.numOutOfRange(other, system) == 2 * above
+    eam.resetOutOfRange(context)
+    assert eam.numOutOfRange(context) == 0
+    assert eam.numOutOfRange(other) == 2 * above  # reset one Context, not the other
+    # A Simulation stands for its Context.
+    simulation = app.Simulation(topology, system, openmm.VerletIntegrator(1e-6),
+                                openmm.Platform.getPlatformByName("Reference"))
+    simulation.context.setPositions(x / 10)
+    simulation.step(3)
+    assert eam.numOutOfRange(simulation) == 3 * above
+    # The force-level form of the first release needed counts shared by every Context: gone.
+    with pytest.raises(TypeError, match="belong to a Context"):
+        eam.numOutOfRange(system)
+    with pytest.raises(TypeError, match="belong to a Context"):
+        eam.resetOutOfRange(force)
 
 
 def test_continuous_option_close():

@@ -139,12 +139,10 @@ private:
     std::unique_ptr<Contents> contents;
 };
 
-/** How many evaluations of a force's LammpsSplineFunction tables fell outside them (densities
- * above rho_max, mostly) since the force was made or the counts were reset; 0 for a force
- * without such tables.  (The tables count, not the potential that read the files.) */
-OPENMM_EXPORT_DENSITY_EAM long long getNumTableEvaluationsOutOfRange(const CustomDensityForce& force);
-/** Reset the counts of getNumTableEvaluationsOutOfRange() (and re-arm their one-time warnings). */
-OPENMM_EXPORT_DENSITY_EAM void resetTableEvaluationsOutOfRange(const CustomDensityForce& force);
+// getNumTableEvaluationsOutOfRange(force) and resetTableEvaluationsOutOfRange(force), which read
+// counts kept inside the force's tables and shared by every Context, are gone: the counts are
+// per Context now, CustomDensityForce::getNumTableEvaluationsOutOfRange(context) and
+// resetTableEvaluationsOutOfRange(context) (Python: openmmdensity.eam.numOutOfRange(context, force)).
 
 } // namespace DensityPlugin
 

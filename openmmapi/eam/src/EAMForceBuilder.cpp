@@ -6,6 +6,7 @@
 #include "LammpsSplineFunction.h"
 #include "openmm/TabulatedFunction.h"
 #include <cstdio>
+#include <iostream>
 #include <memory>
 
 using namespace DensityPlugin;
@@ -14,6 +15,22 @@ using std::string;
 using std::vector;
 
 namespace {
+
+/** Warn about an r table (values at k spacing) that ends more than a spacing short of the
+ * cutoff: LAMMPS holds its last value up to the cutoff, and so does LammpsSplineFunction
+ * (parity); OpenMM's spline is zero past its end.  Known here, once, rather than counted at
+ * every evaluation. */
+void warnIfShortOfCutoff(const std::vector<double>& values, double spacing, double cutoff, bool lammpsInterpolation,
+                         const std::string& description) {
+    LammpsSplineFunction table(values, spacing, LammpsSplineFunction::Radial, cutoff, description);
+    if (!table.endsShortOfLimit())
+        return;
+    std::cerr << "openmm-density warning: the EAM table '" << description << "' ends at r = " << (values.size() - 1) * spacing
+              << " Angstrom, more than a spacing short of the cutoff " << cutoff << " Angstrom; "
+              << (lammpsInterpolation ? "its last value is used up to the cutoff, as LAMMPS does"
+                                      : "OpenMM's spline (lammpsInterpolation = false) is zero beyond it, LAMMPS uses the last value")
+              << "." << std::endl;
+}
 
 /** A number as expression text, to the last bit. */
 string numberText(double x) {
@@ -38,6 +55,8 @@ CustomDensityForce* DensityPlugin::buildEAMForce(const EAMPotential::Tables& t, 
     // A table as a tabulated function of the force: LAMMPS' spline or OpenMM's.
     auto addTable = [&](const string& name, const vector<double>& values, double spacing, bool embedding,
                         const string& description) {
+        if (!embedding)
+            warnIfShortOfCutoff(values, spacing, t.cutoff, request.lammpsInterpolation, description);
         TabulatedFunction* function;
         if (request.lammpsInterpolation)
             function = new LammpsSplineFunction(values, spacing,

@@ -29,6 +29,8 @@ public:
     std::vector<std::vector<double> > getParticleVirials(OpenMM::ContextImpl& context);
     std::vector<double> getParticleEnergies(OpenMM::ContextImpl& context);
     std::map<std::string, std::string> getKernelDiagnostics(OpenMM::ContextImpl& context);
+    long long getNumTableEvaluationsOutOfRange();
+    void resetTableEvaluationsOutOfRange();
     void updateParametersInContext(OpenMM::ContextImpl& context);
 private:
     const CustomDensityForce& owner;

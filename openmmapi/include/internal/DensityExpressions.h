@@ -5,6 +5,7 @@
  * host (Reference, CPU): one object per thread. */
 
 #include "internal/DensityModel.h"
+#include "internal/TableRangeCounts.h"
 #include "lepton/CompiledExpression.h"
 #include <map>
 #include <memory>
@@ -25,12 +26,15 @@ typedef Lepton::CustomFunction* (*TableEvaluatorMaker)(const OpenMM::TabulatedFu
  * Compiled F_t(rho, m), f_ab(r) and phi_ab(r) of a DensityModel with their derivatives,
  * indexed by compact type indices 0..numTypes-1.  Each distinct function of the model is
  * compiled once, every table call evaluated by makeTableEvaluator's function behind a
- * GuardedTableFunction (which never throws; see there).  Evaluation is not thread-safe; copy
- * the object to get an independent one per thread (copies share the model).
+ * GuardedTableFunction (which never throws; see there).  Value evaluations of watched tables
+ * (EAM embedding tables) outside their range are counted into the kernel's TableRangeCounts
+ * if one is given.  Evaluation is not thread-safe; copy the object to get an independent one
+ * per thread (copies share the model and the counts, which must outlive them).
  */
 class OPENMM_EXPORT_DENSITY DensityExpressions {
 public:
-    DensityExpressions(std::shared_ptr<DensityModel> model, TableEvaluatorMaker makeTableEvaluator);
+    DensityExpressions(std::shared_ptr<DensityModel> model, TableEvaluatorMaker makeTableEvaluator,
+                       TableRangeCounts* rangeCounts = NULL);
     DensityExpressions(const DensityExpressions& other);
     DensityExpressions& operator=(const DensityExpressions& other) = delete;
     ~DensityExpressions();

@@ -6,8 +6,8 @@
 
 #include "openmm/TabulatedFunction.h"
 #include "windowsExportDensity.h"
-#include <functional>
 #include <limits>
+#include <string>
 #include <vector>
 
 namespace DensityPlugin {
@@ -50,8 +50,9 @@ inline double evaluatePiecewiseCubic(const double* c, int numIntervals, double o
  * A function of one variable that is a cubic on each interval of a uniform grid, held as
  * plain data (see evaluatePiecewiseCubic for the layout and the behaviour outside the grid).
  * The platform-neutral model (DensityModel) gives EAM tables (LammpsSplineFunction) to every
- * platform in this form.  Evaluations outside [getWatchedLow(), getWatchedHigh()] (and below
- * zeroFrom) may be reported to an observer (the EAM table's count of out-of-range densities).
+ * platform in this form.  It may name a watched range [getWatchedLow(), getWatchedHigh()]
+ * (an EAM embedding table's [0, rho_max]): kernels count the evaluations of its value outside
+ * it, per Context (TableRangeCounts).  The range is plain data; evaluation changes nothing.
  */
 class OPENMM_EXPORT_DENSITY PiecewiseCubicFunction : public OpenMM::TabulatedFunction {
 public:
@@ -93,18 +94,25 @@ public:
     }
     /** d^2f/dx^2 of the cubic used at x (0 where t is held at 1 or beyond zeroFrom). */
     double evaluateSecondDerivative(double x) const;
-    /** Report evaluations at x < low or x > high (and x < zeroFrom) to observer(x). */
-    void setObserver(double low, double high, const std::function<void(double)>& observer);
+    /** Watch [low, high]: kernels count value evaluations outside it (and below zeroFrom);
+     * description names the table in the warning about the first. */
+    void setWatchedRange(double low, double high, const std::string& description);
+    /** Whether a range is watched (one of its ends is finite). */
+    bool isWatched() const {
+        return watchedLow > -std::numeric_limits<double>::infinity() || watchedHigh < std::numeric_limits<double>::infinity();
+    }
     double getWatchedLow() const {
         return watchedLow;
     }
     double getWatchedHigh() const {
         return watchedHigh;
     }
-    /** Call the observer if x is outside the watched range (Lepton's wrapper does, per value). */
-    void observe(double x) const {
-        if ((x < watchedLow || x > watchedHigh) && x < zeroFrom && observer)
-            observer(x);
+    const std::string& getWatchDescription() const {
+        return watchDescription;
+    }
+    /** Whether an evaluation at x is one to count: outside the watched range, below zeroFrom. */
+    bool isWatchedOutside(double x) const {
+        return (x < watchedLow || x > watchedHigh) && x < zeroFrom;
     }
     PiecewiseCubicFunction* Copy() const override;
     bool operator==(const OpenMM::TabulatedFunction& other) const override;
@@ -113,7 +121,7 @@ private:
     std::vector<double> coefficients;
     double origin, spacing, inverseSpacing, zeroFrom, linearFrom;
     double watchedLow = -std::numeric_limits<double>::infinity(), watchedHigh = std::numeric_limits<double>::infinity();
-    std::function<void(double)> observer;
+    std::string watchDescription;
 };
 
 } // namespace DensityPlugin

@@ -71,7 +71,7 @@ private:
     void runPasses(OpenMM::ContextImpl& context, Passes passes);
     void setBoxArguments(OpenMM::ComputeKernel& kernel, int firstIndex);
     void throwNonFinite(const std::vector<int>& status);
-    /** Pass the device's counts of EAM-table evaluations outside their range to the tables' observers. */
+    /** Add the device's counts of EAM-table evaluations outside their range to this Context's (getTableRangeCounts()). */
     void reportOutOfRange(const std::vector<int>& status);
     /** The status array's size: STATUS_SIZE (densityCommon.cc), then two slots per table. */
     int numStatusSlots() const;

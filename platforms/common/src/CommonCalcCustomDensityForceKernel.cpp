@@ -366,14 +366,14 @@ string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
                 << utilities.createExpressions(argumentExpression, nodes, functionList, functionNames, prefix + "a" + cc.intToString(k) + "_", tempType)
                 << "}\n";
             const PiecewiseCubicFunction& cubic = dynamic_cast<const PiecewiseCubicFunction&>(model->getTable(table));
-            // Evaluations outside the range the table's observer watches are counted (the
-            // host passes them on: LammpsSplineFunction's out-of-range count and warning).
+            // Value evaluations outside the table's watched range are counted, one per value
+            // as on the host (the host adds them to the Context's count: reportOutOfRange).
             stringstream outside;
             if (std::isfinite(cubic.getWatchedLow()))
                 outside << argument << " < " << number(cubic.getWatchedLow());
             if (std::isfinite(cubic.getWatchedHigh()))
                 outside << (outside.str().empty() ? "" : " || ") << argument << " > " << number(cubic.getWatchedHigh());
-            if (!outside.str().empty()) {
+            if (!outside.str().empty() && op.getDerivOrder()[0] == 0) {
                 string slot = "STATUS_SIZE+" + cc.intToString(2 * table);
                 out << "if ((" << outside.str() << ")" << (std::isfinite(cubic.getZeroFrom()) ? " && " + argument + " < " + number(cubic.getZeroFrom()) : "")
                     << ") {\n    ATOMIC_ADD(&status[" << slot << "], 1);\n    status[" << slot << "+1] = DENSITY_FLOAT_BITS((float) " << argument
@@ -816,8 +816,7 @@ void CommonCalcCustomDensityForceKernel::reportOutOfRange(const vector<int>& res
         double value = x, low = cubic.getWatchedLow(), high = cubic.getWatchedHigh();
         if (!(value < low || value > high))
             value = (value - low < high - value ? std::nextafter(low, -HUGE_VAL) : std::nextafter(high, HUGE_VAL));
-        for (int k = 0; k < count; k++)
-            cubic.observe(value);  // what the host kernels' evaluations report, one call each
+        getTableRangeCounts().add(cubic, count, value);  // this Context's count, as the host kernels'
     }
 }
 

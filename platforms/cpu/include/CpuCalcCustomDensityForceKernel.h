@@ -164,6 +164,7 @@ private:
     CpuEmbeddingTables embeddingTables;
     std::vector<bool> embeddingUsesParameter;
     std::vector<double> sortedWeight, selfDensity, rho, dFdrho;  // sorted order (selfDensity: per type)
+    std::vector<double> embeddingEnergy;  // F(rho) of the last pass 1, sorted order (per-particle energies)
     std::vector<int> sortedType, rank;                            // rank: System index -> sorted index
     CpuDensity::Particles currentParticles;  // what the passes of the current evaluation read
     DensityTableLayout currentTables;

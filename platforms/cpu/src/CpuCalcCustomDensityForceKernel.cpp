@@ -121,7 +121,8 @@ void CpuCalcCustomDensityForceKernel::initialize(const System& system, const Cus
     auto referenceTables = [](const TabulatedFunction& table) -> Lepton::CustomFunction* {
         return createReferenceTabulatedFunction(table);
     };
-    expressions.reset(new DensityExpressions(std::make_shared<DensityModel>(force), referenceTables));
+    // Counts of EAM densities outside their tables are this Context's (the kernel's).
+    expressions.reset(new DensityExpressions(std::make_shared<DensityModel>(force), referenceTables, &getTableRangeCounts()));
     method = force.getNonbondedMethod();
     cutoff = force.getCutoffDistance();
     includeSelf = force.getIncludeSelfDensity();
@@ -275,6 +276,7 @@ void CpuCalcCustomDensityForceKernel::refreshParticles() {
     if (useClusters)
         clusters.setParticles(sortedWeight, sortedType);
     rho.resize(n);
+    embeddingEnergy.resize(n);
     dFdrho.assign(n + 1, 0.0);
     size_t longest = 0;
     for (const auto& threadList : list.getThreadLists())
@@ -563,6 +565,7 @@ void CpuCalcCustomDensityForceKernel::embeddingThread(int thread) {
         double energy;
         if (!embeddingTables.evaluate(type, sum, energy, dFdrho[k]))
             energy = data.expressions->embedding(type, sum, sortedWeight[k], dFdrho[k]);
+        embeddingEnergy[k] = energy;
         if (useClusters)
             clusters.setDFdrho(k, dFdrho[k]);
         if (!std::isfinite(energy) || !std::isfinite(dFdrho[k]))
@@ -799,17 +802,15 @@ void CpuCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& context, 
     });
     energies.resize(rho.size());
     const vector<int>& order = list.getOrder();
+    // F(rho) as pass 1 found it (evaluated once per particle, as the Context counts it).
     runThreads([&](int thread) {
-        DensityExpressions& e = *threadData[thread].expressions;
         for (int k = list.first(thread); k < list.first(thread + 1); k++) {
-            double derivative;
-            double sum = e.embedding(sortedType[k], rho[k], sortedWeight[k], derivative);
+            double sum = embeddingEnergy[k];
             for (int t = 0; t < (int) lists.size(); t++)
                 if (k >= lists[t].low && k < lists[t].high)
                     sum += threadData[t].rho[k];
             energies[order[k]] = sum;
         }
-        throwIfExpressionError("CustomDensityForce (embedding function)");
     });
 }
 

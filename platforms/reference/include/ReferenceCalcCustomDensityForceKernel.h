@@ -41,7 +41,7 @@ private:
     double cutoff;
     bool includeSelf;
     std::vector<NeighborPair> pairs;
-    std::vector<double> rho, dFdrho;
+    std::vector<double> rho, dFdrho, embeddingEnergy;  // embeddingEnergy: F(rho_i) of the last pass 1
 };
 
 } // namespace DensityPlugin

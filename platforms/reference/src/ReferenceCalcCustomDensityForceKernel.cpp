@@ -46,7 +46,8 @@ void ReferenceCalcCustomDensityForceKernel::initialize(const System& system, con
     auto referenceTables = [](const TabulatedFunction& table) -> Lepton::CustomFunction* {
         return createReferenceTabulatedFunction(table);
     };
-    expressions.reset(new DensityExpressions(std::make_shared<DensityModel>(force), referenceTables));
+    // Counts of EAM densities outside their tables are this Context's (the kernel's).
+    expressions.reset(new DensityExpressions(std::make_shared<DensityModel>(force), referenceTables, &getTableRangeCounts()));
     method = force.getNonbondedMethod();
     cutoff = force.getCutoffDistance();
     includeSelf = force.getIncludeSelfDensity();
@@ -85,12 +86,15 @@ double ReferenceCalcCustomDensityForceKernel::computeDensities(ContextImpl& cont
     throwIfExpressionError("CustomDensityForce (density function)");
 
     // F(rho_i) and F'(rho_i).
-    double embeddingEnergy = 0.0;
+    double energy = 0.0;
     dFdrho.resize(n);
-    for (int i = 0; i < n; i++)
-        embeddingEnergy += checkedEmbedding(*expressions, type[i], rho[i], m[i], dFdrho[i], i);
+    embeddingEnergy.resize(n);
+    for (int i = 0; i < n; i++) {
+        embeddingEnergy[i] = checkedEmbedding(*expressions, type[i], rho[i], m[i], dFdrho[i], i);
+        energy += embeddingEnergy[i];
+    }
     throwIfExpressionError("CustomDensityForce (embedding function)");
-    return embeddingEnergy;
+    return energy;
 }
 
 double ReferenceCalcCustomDensityForceKernel::computePairTerms(vector<Vec3>* forces, vector<vector<double> >* virials) {
@@ -162,12 +166,8 @@ void ReferenceCalcCustomDensityForceKernel::getParticleVirials(ContextImpl& cont
 void ReferenceCalcCustomDensityForceKernel::getParticleEnergies(ContextImpl& context, vector<double>& energies) {
     computeDensities(context);
     const vector<int>& type = expressions->getParticleTypeIndices();
-    const vector<double>& m = expressions->getParticleWeights();
-    energies.resize(rho.size());
-    double derivative;
+    energies = embeddingEnergy;  // F(rho_i) as pass 1 found it (evaluated once, as the Context counts it)
     clearExpressionError();
-    for (int i = 0; i < (int) rho.size(); i++)
-        energies[i] = expressions->embedding(type[i], rho[i], m[i], derivative);
     addHalfPairEnergies(*expressions, type.data(), ListedPairs{pairs}, energies.data());
     throwIfExpressionError("CustomDensityForce (pair function)");
 }
