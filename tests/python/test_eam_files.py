@@ -3,7 +3,8 @@
 A funcfl file whose grid line's counts disagree with its tables is refused (LAMMPS would
 read the tables shifted); a byte that is not UTF-8 in a file gives an error with a message
 naming the file and line (not an empty one); 1 eV is e N_A with the exact SI values, in
-Python as in C++.
+Python as in C++; r tables that end short of the cutoff are warned about when the force is
+built (LAMMPS holds their last value).
 """
 from fractions import Fraction
 import math
@@ -78,10 +79,12 @@ def test_kj_per_ev_is_exact():
     assert abs(96.48533212 / eam.KJ_PER_EV - 1) > 3e-11
 
 
-def write_setfl(path, names):
-    """A small setfl file for the elements named (bytes), same tables for each."""
+def write_setfl(path, names, cutoff=4.75):
+    """A small setfl file for the elements named (bytes), same tables for each (r tables to
+    4.75 Angstrom)."""
     n, nrho, nr = len(names), 20, 20
-    lines = [b"synthetic setfl", b"", b"", b"%d %s" % (n, b" ".join(names)), b"%d 0.05 %d 0.25 4.75" % (nrho, nr)]
+    lines = [b"synthetic setfl", b"", b"", b"%d %s" % (n, b" ".join(names)),
+             b"%d 0.05 %d 0.25 %.17g" % (nrho, nr, cutoff)]
     for _ in names:
         lines.append(b"29 63.55 3.61 FCC")
         lines += [b"%.17g" % -math.sqrt(0.05 * k) for k in range(nrho)]
@@ -102,3 +105,17 @@ def test_element_names_that_are_not_utf8(tmp_path):
     with pytest.raises(openmm.OpenMMException) as info:
         eam.EAMPotential(write_setfl(tmp_path / "twice.eam.alloy", [b"X\xff", b"X\xff"]))
     assert "line 4: element 'X\\xff' is named twice" in str(info.value)
+
+
+def test_r_tables_short_of_the_cutoff_are_warned_about(tmp_path, capfd):
+    # Tables to 4.75 Angstrom, cutoff 6: LAMMPS (and LammpsSplineFunction) hold the last value
+    # over the gap; the force builder says so once, naming each table (not at every evaluation).
+    capfd.readouterr()
+    eam.EAMPotential(write_setfl(tmp_path / "ok.eam.alloy", [b"Cu"])).createForce(["Cu"], periodic=False)
+    assert "short of the cutoff" not in capfd.readouterr().err
+    short = eam.EAMPotential(write_setfl(tmp_path / "short.eam.alloy", [b"Cu"], cutoff=6.0))
+    short.createForce(["Cu"], periodic=False)
+    err = capfd.readouterr().err
+    assert "'Cu: density rho(r)' ends at r = 4.75 Angstrom, more than a spacing short of the cutoff 6" in err
+    assert "'Cu-Cu: r*phi(r) (eV Angstrom)'" in err
+    assert "as LAMMPS does" in err
