@@ -184,9 +184,9 @@ DENSITY_DOC(getNumTableEvaluationsOutOfRange,
 How many evaluations of an EAM embedding table (LammpsSplineFunction, Embedding) this
 Context made outside the table, at densities below 0 or above rho_max (continued as LAMMPS
 does), since the Context was made or the count reset.  The count is the Context's own; each
-evaluation of the force (energy or forces, a step, getDensities, getParticleVirials) counts
-the particles whose density is outside the table, getParticleEnergies counts them twice.  The
-first case prints one warning.  openmmdensity.eam.numOutOfRange(simulation) calls it.")
+evaluation of the force (energy or forces, a step, getDensities, getParticleVirials,
+getParticleEnergies) counts the particles whose density is outside the table.  The first case
+prints one warning.  openmmdensity.eam.numOutOfRange(simulation) calls it.")
 
 DENSITY_DOC(resetTableEvaluationsOutOfRange,
 "resetTableEvaluationsOutOfRange(self, context)

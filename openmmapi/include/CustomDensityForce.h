@@ -174,9 +174,9 @@ public:
      * above rho_max, which the table continues as LAMMPS does, since the Context was made or
      * the count reset.  The count is the Context's own: other Contexts on the same force count
      * apart.  Each evaluation of the force (a State with energy or forces, an integration step,
-     * getDensities(), getParticleVirials()) evaluates each particle's F once, so it counts the
-     * particles whose density is outside the table; getParticleEnergies() evaluates F a second
-     * time for its shares.  The first case prints one warning on stderr.
+     * getDensities(), getParticleVirials(), getParticleEnergies()) evaluates each particle's F
+     * once, so it counts the particles whose density is outside the table, on every platform.
+     * The first case prints one warning on stderr.
      */
     long long getNumTableEvaluationsOutOfRange(OpenMM::Context& context) const;
     /** Set the Context's count of getNumTableEvaluationsOutOfRange() to 0 (and re-arm its warning). */
