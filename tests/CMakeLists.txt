@@ -169,6 +169,15 @@ if(TARGET OpenMMDensityCPU)
     endforeach()
 endif()
 
+# TestCudaSource: the GPU kernel's programs compiled as CUDA by NVRTC, no GPU needed (~10 s).
+# It loads NVRTC at run time and exits 77 (skipped) where NVRTC or the OpenCL kernel (which
+# generates the sources) is missing.  Its own label, cuda-source: scripts/test runs it in the
+# OpenMM 8 tree only, whose ExpressionUtilities write the code CUDA users get.
+if(TARGET TestCudaSource)
+    target_link_libraries(TestCudaSource PRIVATE ${CMAKE_DL_LIBS})
+    set_tests_properties(TestCudaSource PROPERTIES SKIP_RETURN_CODE 77 LABELS cuda-source)
+endif()
+
 # Deserialization from a process that only loads our plugins: linked to OpenMM alone, with no
 # include path to our headers, so the proxy can come only from the plugins' dependency on
 # libOpenMMDensity (see OPENMM-ON-DEBIAN.md, "The serialization-proxy trap").

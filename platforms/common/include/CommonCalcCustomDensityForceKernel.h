@@ -57,6 +57,9 @@ private:
     void compilePrograms();
     /** The device program's source with the generated expression code put in. */
     std::string generateSource(bool perParticle);
+    /** Write every program's final source (defines first) into folder, then throw: the
+     * OPENMM_DENSITY_GPU_SOURCE_DIR test hook (see compilePrograms). */
+    void writeSourcesAndStop(const std::string& folder, std::map<std::string, std::string> defines);
     /** The preprocessor definitions every program of this force shares (sizes, cutoff, periodicity, self term). */
     std::map<std::string, std::string> programDefines() const;
     /** Types and weights in the force's sorted order. */

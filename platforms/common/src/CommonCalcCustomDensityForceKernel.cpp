@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -562,6 +563,11 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
     const char* tiles = getenv("OPENMM_DENSITY_GPU_TILES");
     if (tiles != NULL)
         serialTiles = (string(tiles) == "serial");
+    // OPENMM_DENSITY_GPU_SOURCE_DIR=<folder>: write the final sources there and compile nothing
+    // (tests/TestCudaSource.cpp compiles them as CUDA on a machine without a GPU).
+    const char* sourceFolder = getenv("OPENMM_DENSITY_GPU_SOURCE_DIR");
+    if (sourceFolder != NULL)
+        writeSourcesAndStop(sourceFolder, defines);
     string suffix = serialTiles ? "Serial" : "";
     ComputeProgram program = cc.compileProgram(generateSource(false), defines);
     gatherKernel = program->createKernel("gatherPositions");
@@ -660,6 +666,34 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
     if (!globalValues.empty())
         globals.upload(globalValues, true);  // the defaults; runPasses sends changes
     compiled = true;
+}
+
+void CommonCalcCustomDensityForceKernel::writeSourcesAndStop(const string& folder, map<string, string> defines) {
+    // Every program this force can compile: the main and the per-particle one (runPasses),
+    // each with either tile walk.  A file holds the defines as #define lines, then the
+    // source: what a context's compileProgram puts after its own prelude.
+    bool deviceTiles = serialTiles;
+    vector<string> written;
+    for (int perParticle = 0; perParticle < 2; perParticle++) {
+        if (perParticle)
+            defines["PER_PARTICLE_OUTPUT"] = defines["PER_PARTICLE_ENERGY"] = "1";
+        for (int serial = 0; serial < 2; serial++) {
+            serialTiles = (serial == 1);
+            string path = folder + "/" + (perParticle ? "analysis" : "main") + (serial ? "-serial" : "-warp") + ".src";
+            std::ofstream file(path.c_str());
+            for (const auto& define : defines)
+                file << "#define " << define.first << " " << define.second << "\n";
+            file << generateSource(perParticle == 1);
+            if (!file)
+                throw OpenMMException("CustomDensityForce: cannot write " + path + " (OPENMM_DENSITY_GPU_SOURCE_DIR)");
+            written.push_back(path);
+        }
+    }
+    serialTiles = deviceTiles;
+    // The tables are on the device and the kernels unmade: this force cannot be evaluated in
+    // this Context any more, which is what the variable asks for.
+    throw OpenMMException("CustomDensityForce: " + cc.intToString(written.size()) + " device sources written to " + folder +
+                          " (OPENMM_DENSITY_GPU_SOURCE_DIR is set: nothing compiled)");
 }
 
 void CommonCalcCustomDensityForceKernel::setBoxArguments(ComputeKernel& kernel, int firstIndex) {
