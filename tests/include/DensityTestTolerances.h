@@ -40,6 +40,10 @@ struct Tolerances {
      * largest component; virialFiniteDifference: the virial against the energy's derivative
      * in a strain (fourth-order stencil). */
     double finiteDifference, virialFiniteDifference;
+    /** The steps of those differences: fdStep (nm) for the fourth-order stencil (functions C2),
+     * fdStepC1 (nm) for the second-order one (some function only C1: a small step keeps the
+     * kink out of most stencils), fdParameterStep for a global parameter of size ~1. */
+    double fdStep, fdStepC1, fdParameterStep;
     /** |sum_i F_i| relative to max |F| (Newton's third law in every pair term). */
     double netForce;
     /** Total momentum change over a run (the summed forces' round-off, times steps). */
@@ -75,6 +79,9 @@ inline Tolerances tolerances(const std::string& platformName) {
     // round-off (1e-16 E / 1e-6) is ~1e-9 of max |F|; 1e-6 leaves room for the curvature of
     // the C1 pieces within the stencil.
     t.finiteDifference = 1e-6;
+    t.fdStep = 1e-4;             // fourth order: truncation ~1e-12 of max |F|
+    t.fdStepC1 = 1e-6;
+    t.fdParameterStep = 1e-5;
     t.virialFiniteDifference = 1e-7;  // fourth-order stencil, step 1e-4: ~1e-9 truncation
     t.netForce = 1e-10;
     t.momentum = 1e-10;
@@ -140,6 +147,17 @@ inline Tolerances tolerances(const std::string& platformName) {
     // d carries ~1e-7 E / d (TestParameters' dE/ds, E ~ 10, d = 5e-5: 1.9e-3 measured).
     if (precision == "single")
         t.finiteDifference = 1e-2;
+    // Their steps: a float energy's round-off (~1e-7 of the terms that move, over the step)
+    // shrinks as 1/h, the truncation grows as h^4 (fourth order) or h^2 (second order, and a
+    // kink of a C1 function inside the stencil).  Measured on PoCL, TestFiniteDifferences'
+    // worst error of max |F|, mixed / single:
+    //   fourth order:  h = 2.5e-4 nm: 5.7e-4 / 2.5e-3;  1e-3: 8.7e-5 / 6.8e-4;  4e-3: 3.7e-5 / 2.4e-4
+    //   second order:  h = 2.5e-4 nm: 3.5e-4 / 2.1e-3;  1e-3: 1.7e-4 / 5.0e-4;  4e-3: 7.2e-4 / 7.4e-4
+    // so 4e-3 nm (round-off still the larger part) and 1e-3 nm (the two balance).  A global
+    // parameter (~0.2..0.7) with step 1e-3: dE/dp within 3.8e-5 / 1.1e-4 relative.
+    t.fdStep = 4e-3;
+    t.fdStepC1 = 1e-3;
+    t.fdParameterStep = 1e-3;
     // Positions in float: a translation by ~100 nm moves every coordinate's rounding to
     // ~1e-5 nm (measured 1.4e-5 relative on TestInvariances' energy).
     t.invarianceEnergy = 1e-4;

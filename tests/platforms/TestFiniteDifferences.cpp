@@ -8,10 +8,12 @@
  * and dE/d(global parameter) from State::getEnergyParameterDerivatives() against finite
  * differences of the energy in the parameter.
  *
- * Where every function is C2 the fourth-order stencil with step 1e-4 nm is used (error
- * ~1e-12 of max |F|); where some function is only C1 (quartic kernels, (1-r)^2 step(1-r)) a
- * pair that happens to sit within the stencil of the kink would spoil a wide stencil, so the
- * second-order stencil with step 1e-6 nm is used there. */
+ * Where every function is C2 the fourth-order stencil is used (step fdStep: 1e-4 nm in double,
+ * error ~1e-12 of max |F|); where some function is only C1 (quartic kernels, (1-r)^2 step(1-r))
+ * a pair that happens to sit within the stencil of the kink would spoil a wide stencil, so the
+ * second-order stencil with the smaller step fdStepC1 is used there (1e-6 nm in double).  A
+ * float energy needs wider steps: the steps and the reasons per precision are in
+ * DensityTestTolerances.h. */
 
 #include "GBTestHelpers.h"
 #include "openmm/TabulatedFunction.h"
@@ -77,7 +79,8 @@ static void test2DModel(const string& platform) {
     for (int i = 0; i < n; i += 3)
         subset.push_back(i);
     subset.push_back(n - 1);   // the outermost corner
-    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, subset, 1e-4, 4, 2, 1, what);
+    double step = tolerances(platform).fdStep;
+    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, subset, step, 4, 2, 1, what);
     EnergyForces ef = evaluate(*sim->context);
     for (int i = 0; i < n; i++)
         if (ef.forces[i][2] != 0.0)
@@ -110,7 +113,8 @@ static void testTwoType(const string& platform, bool includeSelf, bool triclinic
     unique_ptr<Simulation> sim =
         makeTwoTypeSimulation(model, includeSelf, CustomDensityForce::CutoffPeriodic, random, positions, type, m, platform, box);
     // quartic3d and (1-r)^2 step(1-r) are only C1: second-order stencil, small step
-    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, allParticles(n), 1e-6, 2, 3, 1, what);
+    double step = tolerances(platform).fdStepC1;
+    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, allParticles(n), step, 2, 3, 1, what);
     cout << what << ": worst FD error " << worst << endl;
 }
 
@@ -137,7 +141,8 @@ static void testTabulated(const string& platform) {
     for (int i = 0; i < n; i++)
         force->addParticle();
     unique_ptr<Simulation> sim = makeSimulation(force, positions, platform);
-    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, allParticles(n), 1e-4, 4, 3, 2, what);
+    double step = tolerances(platform).fdStep;
+    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, allParticles(n), step, 4, 3, 2, what);
     cout << what << ": worst FD error " << worst << endl;
 }
 
@@ -159,7 +164,8 @@ static void testKernel(const string& platform, const string& kernel) {
     for (int i = 0; i < n; i++)
         force->addParticle();
     unique_ptr<Simulation> sim = makeSimulation(force, positions, platform);
-    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, allParticles(n), c1 ? 1e-6 : 1e-4, c1 ? 2 : 4,
+    double step = c1 ? tolerances(platform).fdStepC1 : tolerances(platform).fdStep;
+    double worst = checkAgainstFiniteDifferences(platform, *sim->context, positions, allParticles(n), step, c1 ? 2 : 4,
                                                  twoD ? 2 : 3, 1, what);
     cout << what << ": worst FD error " << worst << endl;
 }
@@ -191,7 +197,7 @@ static void testParameterDerivatives(const string& platform) {
     for (const char* name : names) {
         if (derivatives.find(name) == derivatives.end())
             fail(what + ": no derivative reported for " + name);
-        double p0 = context.getParameter(name), step = 1e-5;
+        double p0 = context.getParameter(name), step = tolerances(platform).fdParameterStep;
         auto energy = [&](double p) {
             context.setParameter(name, p);
             return context.getState(State::Energy).getPotentialEnergy();
@@ -199,6 +205,8 @@ static void testParameterDerivatives(const string& platform) {
         double fd = (8 * (energy(p0 + step) - energy(p0 - step)) - (energy(p0 + 2 * step) - energy(p0 - 2 * step))) / (12 * step);
         context.setParameter(name, p0);
         checkRelative(derivatives[name], fd, tolerances(platform).finiteDifference, what + ": dE/d" + name);
+        cout << what << ": dE/d" << name << " against finite differences " << DensityTest::relativeDifference(derivatives[name], fd)
+             << endl;
         if (!(fabs(fd) > 1e-3))
             fail(what + ": dE/d" + string(name) + " is tiny (" + number(fd) + "), the check would be weak");
     }
