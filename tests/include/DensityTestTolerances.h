@@ -51,6 +51,9 @@ struct Tolerances {
     /** Against LAMMPS (Debian's lmp) on the same configuration: total energy relative,
      * force components (eV/Angstrom) and per-atom energies (eV) absolute. */
     double lammpsEnergy, lammpsForce;
+    /** A formation energy against LAMMPS' (a difference of two totals of ~1e3 eV that cancel
+     * to ~1 eV: TestEAMCopperProperties' vacancy), relative to the sum of the two totals. */
+    double formationEnergy;
 };
 
 /** The Precision a platform's Contexts get by default ("double" where it has no such property). */
@@ -88,6 +91,8 @@ inline Tolerances tolerances(const std::string& platformName) {
     // LAMMPS' own double round-off in its spline coefficients (we evaluate the same splines).
     t.lammpsEnergy = 1e-10;
     t.lammpsForce = 1e-8;
+    // 1e-10 eV over the two 4x4x4-cell totals of Cu_u3 (1809 eV): the codes' round-off.
+    t.formationEnergy = 5.5e-14;
     if (platformName == "Reference")
         return t;
     std::string precision = precisionOf(platformName);
@@ -124,6 +129,10 @@ inline Tolerances tolerances(const std::string& platformName) {
             t.netForce = 1e-8;
             t.momentum = 1e-8;
             t.handParticleEnergy = 1e-8;
+            //  - a vacancy formation energy against LAMMPS': the two totals' fixed-point rho
+            //    (measured 3.8e-9 eV unrelaxed, 1.5e-8 eV relaxed, of 1809 eV: 2.1e-12 and
+            //    8.3e-12): 1e-11.
+            t.formationEnergy = 1e-11;
         }
         return t;
     }
@@ -165,6 +174,11 @@ inline Tolerances tolerances(const std::string& platformName) {
     // Float pair terms give ~4e-6 of the largest force: 1.0e-4 eV/Angstrom in
     // TestEAMLammpsBeyondTable's compressed crystal (|F| up to 25): 1e-3.
     t.lammpsForce = 1e-3;
+    // A vacancy formation energy: float pair terms (and, single, a float sum of the ~900 eV
+    // totals) and the minimizer stopping elsewhere on float forces.  Measured against LAMMPS,
+    // unrelaxed / relaxed, of the 1809 eV of the two totals: mixed 6.8e-6 / 2.9e-5 eV (3.8e-9 /
+    // 1.6e-8), single 9.8e-5 / 1.4e-3 eV (5.4e-8 / 7.6e-7): 5e-8 and 3e-6.
+    t.formationEnergy = precision == "mixed" ? 5e-8 : 3e-6;
     return t;
 }
 

@@ -109,8 +109,12 @@ void runTests(const string& platform) {
     std::cout << "vacancy formation energy, unrelaxed: OpenMM " << format17(unrelaxed) << " eV, LAMMPS "
               << format17(lammpsUnrelaxed) << " eV; relaxed: OpenMM " << format17(relaxed) << " eV, LAMMPS "
               << format17(lammpsRelaxed) << " eV" << std::endl;
-    ASSERT(std::fabs(unrelaxed - lammpsUnrelaxed) < 1e-10);
-    ASSERT(std::fabs(relaxed - lammpsRelaxed) < 1e-8);
+    // Each total within the platform's round-off of LAMMPS' (formationEnergy, relative to the
+    // totals); after relaxation also the two minimizers' different stopping points (1e-8 eV
+    // on Reference).
+    double bound = DensityTest::tolerances(platform).formationEnergy * (std::fabs(eDefect) + std::fabs(eBulk));
+    ASSERT(std::fabs(unrelaxed - lammpsUnrelaxed) < bound);
+    ASSERT(std::fabs(relaxed - lammpsRelaxed) < bound + 1e-8);
     // Relaxation lowers it, by a little (Cu_u3: about 1.29 eV relaxed).
     ASSERT(relaxed < unrelaxed && relaxed > unrelaxed - 0.1);
     ASSERT(relaxed > 1.0 && relaxed < 1.5);
