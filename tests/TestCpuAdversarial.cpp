@@ -212,6 +212,133 @@ void testSteepPair() {
     checkAll(makeMany, many, manyExpected, 1e-10, "r^-12, 302 particles, pairs at 0.003 and 0.0071 nm");
 }
 
+// Features narrower than the tables' check points, which only the bound of the fourth
+// derivative (FourthDerivativeBound) sees: each fails with OPENMM_DENSITY_CPU_TABLE_BOUND=0.
+// A Gaussian of width w, 1e-5 nm, at c, in f or phi, with a pair on it.
+double gaussian(double r, double c, double w) {
+    double x = (r - c) / w;
+    return exp(-x * x);
+}
+
+// The test has teeth: with the bound switched off the CPU kernel's answer (default
+// instruction set) is wrong by more than the contract's 1e-8, so the check points miss the
+// feature.  If this fails, the tables' grid has changed: move the feature between check points.
+void checkNeedsBound(function<CustomDensityForce*()> make, const vector<Vec3>& positions, const string& what, int evaluations = 1) {
+    Outcome reference = evaluateOn("Reference", make, positions);
+    ScopedEnvironment off("OPENMM_DENSITY_CPU_TABLE_BOUND", "0");
+    unique_ptr<Run> run = makeRun(make, positions, NULL, "CPU");
+    for (int k = 1; k < evaluations; k++)
+        run->context->getState(State::Energy);
+    State state = run->context->getState(State::Energy | State::Forces);
+    double energyError = fabs(state.getPotentialEnergy() - reference.energy) / fabs(reference.energy), forceError = 0;
+    for (size_t i = 0; i < positions.size(); i++)
+        forceError = max(forceError, sqrt((state.getForces()[i] - reference.forces[i]).dot(state.getForces()[i] - reference.forces[i])));
+    forceError /= maxNorm(reference.forces);
+    cout << what << " without the bound: relative error " << number(energyError) << " (energy), " << number(forceError) << " (forces)" << endl;
+    if (!(energyError > 1e-8 || forceError > 1e-8))
+        fail(what + ": correct without the bound too, so the test does not test it (see checkNeedsBound)");
+}
+
+void testNarrowGaussians() {
+    // Centred at t = 0.1055 of an interval of the grid the kernel picks (1648 intervals on
+    // [0, 1.2]): 7.7e-5 nm (7.7 widths) from a node and from the check point t = 0.211.
+    const double c = (412 + 0.1055) * 1.2 / 1648, w = 1e-5;
+    vector<Vec3> positions = {Vec3(0, 0, 0), Vec3(c, 0, 0), Vec3(0.9, 0, 0), Vec3(0.5, 0.6, 0), Vec3(1.2, 0.4, 0.3)};
+    const string bump = "exp(-((r-c)/w)^2)";
+    auto lucy = [](double r) { return kernelValue("lucy3d", r, 1.2); };
+    for (int inPair = 0; inPair < 2; inPair++) {
+        const string f = "lucy3d(r,1.2)" + string(inPair ? "" : "+1e3*" + bump);
+        const string phi = "0.2*lucy3d(r,1.2)" + string(inPair ? "+1e3*" + bump : "");
+        auto make = [&]() {
+            CustomDensityForce* force = baseForce(f, phi, CustomDensityForce::CutoffNonPeriodic, 1.2);
+            force->addGlobalParameter("c", c);
+            force->addGlobalParameter("w", w);
+            for (size_t i = 0; i < positions.size(); i++)
+                force->addParticle(0, 1.0);
+            return force;
+        };
+        auto fr = [&](double r) { return lucy(r) + (inPair ? 0.0 : 1e3 * gaussian(r, c, w)); };
+        auto phir = [&](double r) { return 0.2 * lucy(r) + (inPair ? 1e3 * gaussian(r, c, w) : 0.0); };
+        const string what = string("a Gaussian 1e-5 nm wide in ") + (inPair ? "phi" : "f");
+        checkAll(make, positions, pairSum(positions, 1.2, fr, phir), 1e-8, what);
+        checkNeedsBound(make, positions, what);
+    }
+}
+
+void testNarrowEmbeddingBump() {
+    // F's table (OPENMM_DENSITY_CPU_EMBEDDING_TABLES=1) with a bump 1e-5 wide in rho, one
+    // particle's density on its flank.  f is a cubic (tabulated exactly, so the densities are
+    // exact to round-off: F' changes by 1e-3 / 1e-5^2 per unit of density there).
+    ScopedEnvironment tabulate("OPENMM_DENSITY_CPU_EMBEDDING_TABLES", "1");
+    vector<Vec3> positions = {Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.62, 0.1, 0), Vec3(0.5, 0.6, 0), Vec3(1.0, 0.4, 0.3)};
+    auto f = [](double r) { return r < 1.2 ? (1.2 - r) * (1.2 - r) * (1.2 - r) : 0.0; };
+    vector<double> rho(positions.size(), 0.0);
+    for (size_t i = 0; i < positions.size(); i++)
+        for (size_t j = 0; j < positions.size(); j++) {
+            Vec3 d = positions[i] - positions[j];
+            if (i != j)
+                rho[i] += f(sqrt(d.dot(d)));
+        }
+    const double width = 1e-5, centre = rho[0] - 0.7 * width;
+    auto F = [&](double x) { return 0.5 * x + 0.1 * x * x + 1e-3 * gaussian(x, centre, width); };
+    auto make = [&]() {
+        CustomDensityForce* force = baseForce("(1.2-r)^3", "0.2*(1.2-r)^3", CustomDensityForce::CutoffNonPeriodic, 1.2);
+        force->setEmbeddingFunction("0.5*rho+0.1*rho^2+1e-3*exp(-((rho-c)/w)^2)");
+        force->addGlobalParameter("c", centre);
+        force->addGlobalParameter("w", width);
+        for (size_t i = 0; i < positions.size(); i++)
+            force->addParticle(0, 1.0);
+        return force;
+    };
+    double expected = 0;
+    for (size_t i = 0; i < positions.size(); i++) {
+        expected += F(rho[i]);
+        for (size_t j = i + 1; j < positions.size(); j++) {
+            Vec3 d = positions[i] - positions[j];
+            expected += 0.2 * f(sqrt(d.dot(d)));
+        }
+    }
+    Outcome reference = evaluateOn("Reference", make, positions);
+    checkRelative(reference.energy, expected, 1e-12, "a bump in F: Reference against the hand sum");
+    for (const string& isa : supportedInstructionSets()) {
+        // The table is built at the first evaluation (for these densities), used at the second.
+        ScopedEnvironment choose("OPENMM_DENSITY_CPU_ISA", isa);
+        unique_ptr<Run> run = makeRun(make, positions, NULL, "CPU");
+        run->context->getState(State::Energy);
+        State state = run->context->getState(State::Energy | State::Forces);
+        string table = kernelInfo(*run)["embedding0"];
+        if (table.find("tabulated") == string::npos)
+            fail("a bump in F's table (" + isa + "): F should be tabulated: " + table);
+        checkRelative(state.getPotentialEnergy(), reference.energy, 1e-8, "a bump 1e-5 wide in F's table (" + isa + "): energy");
+        checkForces(state.getForces(), reference.forces, 1e-8, "a bump 1e-5 wide in F's table (" + isa + "): forces");
+        cout << "a bump in F's table (" << isa << "): " << table << endl;
+    }
+    checkNeedsBound(make, positions, "a bump 1e-5 wide in F's table", 2);
+}
+
+void testRoundedCusp() {
+    // A cusp exp(-|r-c|/w), w = 1e-6 nm, its kink at c rounded over 1e-8 nm (|x| as
+    // sqrt(x^2+e^2)): smooth to the breakpoint search, narrower than the check points (placed as
+    // in testNarrowGaussians).  (A kink alone needs no bound: its error spans its interval.)
+    const double c = (412 + 0.1055) * 1.2 / 1648, w = 1e-6, e = 1e-8;
+    vector<Vec3> positions = {Vec3(0, 0, 0), Vec3(c + 0.5 * w, 0, 0), Vec3(0.9, 0, 0), Vec3(0.5, 0.6, 0), Vec3(1.2, 0.4, 0.3)};
+    auto lucy = [](double r) { return kernelValue("lucy3d", r, 1.2); };
+    auto make = [&]() {
+        CustomDensityForce* force = baseForce("lucy3d(r,1.2)+1e3*exp(-sqrt((r-c)^2+e^2)/w)", "0.2*lucy3d(r,1.2)",
+                                              CustomDensityForce::CutoffNonPeriodic, 1.2);
+        force->addGlobalParameter("c", c);
+        force->addGlobalParameter("w", w);
+        force->addGlobalParameter("e", e);
+        for (size_t i = 0; i < positions.size(); i++)
+            force->addParticle(0, 1.0);
+        return force;
+    };
+    auto fr = [&](double r) { return lucy(r) + 1e3 * exp(-sqrt((r - c) * (r - c) + e * e) / w); };
+    const string what = "a rounded cusp 1e-6 nm wide in f";
+    checkAll(make, positions, pairSum(positions, 1.2, fr, [&](double r) { return 0.2 * lucy(r); }), 1e-8, what);
+    checkNeedsBound(make, positions, what);
+}
+
 void testNaNDerivative() {
     // sqrt(max(0, 0.5-r)) is 0 past r = 0.5, but its derivative there is NaN (inf * 0).
     vector<Vec3> positions = {Vec3(0, 0, 0), Vec3(0.7, 0, 0), Vec3(0.2, 0.2, 0)};
@@ -296,6 +423,9 @@ void runTests() {
     testFarParticle();
     testNarrowStep();
     testSteepPair();
+    testNarrowGaussians();
+    testNarrowEmbeddingBump();
+    testRoundedCusp();
     testNaNDerivative();
     testSameForcesAfterHistory();
 }

@@ -2,12 +2,14 @@
 
 #include "internal/DensityTables.h"
 #include "internal/ExpressionErrors.h"
+#include "internal/FourthDerivativeBound.h"
 #include "internal/PiecewiseCubicFunction.h"
 #include "lepton/Operation.h"
 #include "lepton/ParsedExpression.h"
 #include "lepton/Parser.h"
 #include "openmm/OpenMMException.h"
 #include <algorithm>
+#include <array>
 #include <functional>
 #include <cmath>
 #include <cstdint>
@@ -23,6 +25,7 @@ using std::vector;
 
 constexpr double DensityTables::Tolerance;
 constexpr int DensityTables::MaxIntervals;
+constexpr size_t DensityTables::MaxTableBytes;
 
 namespace {
 
@@ -57,11 +60,56 @@ struct Function {
     }
 };
 
+// Whether OPENMM_DENSITY_CPU_VERBOSE asks where the errors are.
+bool describePlaces() {
+    const char* setting = std::getenv("OPENMM_DENSITY_CPU_VERBOSE");
+    return setting != NULL && setting[0] != 0 && setting[0] != '0';
+}
+
+// The error of the cubic Hermite interpolant of g on an interval of width h is at most
+// M4 h^4 / 384 in value and sqrt(3) M4 h^3 / 216 in slope, M4 the largest |g''''| on it.
+// Chunks of intervals are bounded at once (a smooth function's M4 over a wide chunk is
+// already small enough) and split where the bound is too large for some interval of theirs,
+// down to single intervals, whose ratio is raised to (bound / allowed).
+void addHermiteErrorBound(FourthDerivativeBound& fourth, double lo, double dr, int n, double lastNode,
+                          const vector<double>& allowedValues, const vector<double>& allowedSlopes, vector<double>& ratio,
+                          vector<string>& place, const string& name) {
+    const double valueFactor = std::pow(dr, 4) / 384.0, slopeFactor = std::sqrt(3.0) * std::pow(dr, 3) / 216.0;
+    auto fraction = [](double error, double allowed) { return error == 0.0 ? 0.0 : error / allowed; };
+    const bool describe = describePlaces();  // see hermiteTable
+    std::function<void(int, int)> visit = [&](int k0, int k1) {
+        double m4 = fourth.bound(lo + k0 * dr, k1 < n ? lo + k1 * dr : lastNode);
+        double errorValue = m4 * valueFactor, errorSlope = m4 * slopeFactor;
+        double worst = 0.0;
+        for (int k = k0; k < k1 && worst <= 1.0; k++)
+            worst = std::max(worst, std::max(fraction(errorValue, allowedValues[k]), fraction(errorSlope, allowedSlopes[k])));
+        if (!(worst <= 1.0) && k1 - k0 > 1) {
+            int middle = k0 + (k1 - k0) / 2;
+            visit(k0, middle);
+            visit(middle, k1);
+            return;
+        }
+        for (int k = k0; k < k1; k++) {
+            double r = std::max(fraction(errorValue, allowedValues[k]), fraction(errorSlope, allowedSlopes[k]));
+            if (!(r <= ratio[k])) {
+                ratio[k] = (r == r ? r : infinity);
+                if (!(r <= 1.0) && describe) {
+                    std::stringstream where;
+                    where << name << " on [" << lo + k * dr << ", " << lo + (k + 1) * dr << "]: |4th derivative| bound " << m4;
+                    place[k] = where.str();
+                }
+            }
+        }
+    };
+    if (n > 0)
+        visit(0, n);
+}
+
 } // namespace
 
 void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g, double lo, double dr, int n, double lastNode,
                                  double globalFrom, double* table, int stride, int slot, vector<double>& ratio,
-                                 vector<string>& place, const string& name) {
+                                 vector<string>& place, const string& name, FourthDerivativeBound* fourth) {
     const double checkPoints[3] = {0.5, 0.5 - std::sqrt(3.0) / 6.0, 0.5 + std::sqrt(3.0) / 6.0};
     const double Tolerance = DensityTables::Tolerance;
     vector<double> value(n + 1), slope(n + 1);
@@ -86,6 +134,10 @@ void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g
             globalSlope = std::max(globalSlope, std::fabs(slope[k]));
         }
     }
+    vector<double> allowedValues(n), allowedSlopes(n);
+    // Where the error peaked is said only for OPENMM_DENSITY_CPU_VERBOSE: formatting it for
+    // every interval of every grid tried took half of the set-up time.
+    const bool describe = describePlaces();
     for (int k = 0; k < n; k++) {
         // Hermite cubic in t = (x - x_k) / dr from values and slopes at both ends.
         double y0 = value[k], y1 = value[k + 1], m0 = slope[k] * dr, m1 = slope[k + 1] * dr;
@@ -100,6 +152,8 @@ void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g
         double allowedSlope = std::max(globalSlope, std::max(std::fabs(slope[k]), std::fabs(slope[k + 1])));
         allowedValue *= Tolerance;
         allowedSlope *= Tolerance;
+        allowedValues[k] = allowedValue;
+        allowedSlopes[k] = allowedSlope;
         for (double t : checkPoints) {
             double exactSlope;
             double exact = g(lo + (k + t) * dr, exactSlope);
@@ -111,6 +165,8 @@ void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g
                 r = infinity;
             if (r > ratio[k]) {
                 ratio[k] = r;
+                if (!describe)
+                    continue;
                 std::stringstream where;
                 where << name << " at " << lo + (k + t) * dr << ": value " << p << " (exact " << exact << "), slope " << pSlope
                       << " (exact " << exactSlope << ")";
@@ -118,6 +174,8 @@ void DensityPlugin::hermiteTable(const std::function<double(double, double&)>& g
             }
         }
     }
+    if (fourth != nullptr && !FourthDerivativeBound::disabled())
+        addHermiteErrorBound(*fourth, lo, dr, n, lastNode, allowedValues, allowedSlopes, ratio, place, name);
 }
 
 DensityTables::GridCheck DensityTables::tryGrid(DensityExpressions& expressions, double cutoff, double rloValue, int intervals,
@@ -131,21 +189,41 @@ DensityTables::GridCheck DensityTables::tryGrid(DensityExpressions& expressions,
     invdr = 1.0 / dr;
     cutoff2 = cutoff * cutoff;
     size_t perPair = (size_t) n * stride;
-    storage.assign(perPair * numTypes * numTypes + 8, 0.0);
+    GridCheck check{true, 0, 0.0, 0.0};
+    // One block of coefficients per distinct (f_ab, f_ba, phi_ab) of the model (type pairs with
+    // the same functions share it), within an int's offsets and MaxTableBytes.
+    const DensityModel& model = expressions.getModel();
+    std::map<std::array<int, 3>, int> blockOf;
+    blocks.clear();
+    offsets.resize(numTypes * numTypes);
+    for (int a = 0; a < numTypes; a++)
+        for (int b = 0; b < numTypes; b++) {
+            std::array<int, 3> key = {model.getDensityIndex(a, b), numTypes > 1 ? model.getDensityIndex(b, a) : -1,
+                                      model.getPairIndex(a, b)};
+            auto found = blockOf.emplace(key, (int) blocks.size());
+            if (found.second)
+                blocks.push_back(std::make_pair(a, b));
+            offsets[a * numTypes + b] = found.first->second;
+        }
+    if (perPair * blocks.size() > std::min((size_t) std::numeric_limits<int>::max(), MaxTableBytes / sizeof(double))) {
+        storage.clear();
+        coefficients = nullptr;
+        check.valid = false;  // too many distinct functions to tabulate: every pair exactly
+        return check;
+    }
+    storage.assign(perPair * blocks.size() + 8, 0.0);
     coefficients = storage.data();
     while (reinterpret_cast<std::uintptr_t>(coefficients) % 64 != 0)
         coefficients++;
-    offsets.resize(numTypes * numTypes);
-    for (int p = 0; p < numTypes * numTypes; p++)
-        offsets[p] = (int) (p * perPair);
+    for (int& offset : offsets)
+        offset = (int) (offset * perPair);
 
     vector<double> ratio(n, 0.0);  // largest error ratio in each interval, over all functions
     vector<string> place(n);
-    GridCheck check{true, 0, 0.0, 0.0};
     clearExpressionError();
-    std::map<std::pair<int, int>, std::pair<const double*, int> > tabulated;  // (function, kind) -> its first table
-    for (int a = 0; a < numTypes; a++)
-        for (int b = 0; b < numTypes; b++) {
+    std::map<std::pair<int, int>, const double*> tabulated;  // (function, kind) -> its first table
+    for (const std::pair<int, int>& block : blocks) {
+            const int a = block.first, b = block.second;
             double* table = coefficients + offsets[a * numTypes + b];
             vector<std::pair<Function, int> > functions;  // and where in an interval its coefficients go
             functions.push_back(std::make_pair(Function{Function::Density, a, b}, 0));
@@ -155,25 +233,25 @@ DensityTables::GridCheck DensityTables::tryGrid(DensityExpressions& expressions,
                 functions.push_back(std::make_pair(Function{timesR ? Function::PairTimesR : Function::Pair, a, b}, stride - 4));
             for (const auto& entry : functions) {
                 const Function& g = entry.first;
-                // Type pairs that share a function (the same expression, DensityModel) share its
+                // Blocks that share a function (the same expression, DensityModel) share its
                 // table: the first one's coefficients are copied (its errors are in ratio already).
-                const DensityModel& model = expressions.getModel();
                 int shared = (g.kind == Function::Density ? model.getDensityIndex(g.a, g.b) : model.getPairIndex(g.a, g.b));
-                std::pair<int, int> key(shared, g.kind == Function::Density ? 0 : 1);
+                std::pair<int, int> key(shared, (int) g.kind);
                 auto done = tabulated.find(key);
                 if (done != tabulated.end()) {
                     for (int k = 0; k < n; k++)
-                        std::copy(done->second.first + (size_t) k * stride, done->second.first + (size_t) k * stride + 4,
+                        std::copy(done->second + (size_t) k * stride, done->second + (size_t) k * stride + 4,
                                   table + (size_t) k * stride + entry.second);
                     continue;
                 }
-                tabulated[key] = std::make_pair(table + entry.second, 0);
+                tabulated[key] = table + entry.second;
                 std::stringstream name;
                 name << (g.kind == Function::Density ? "f" : (g.kind == Function::Pair ? "phi" : "r phi")) << "(" << a << "," << b << ")";
                 // The last node is evaluated just inside the cutoff: pairs have r < rc, and a
                 // function may be undefined at rc (e.g. a Discrete1DFunction indexed by r).
                 hermiteTable([&](double r, double& slope) { return g.evaluate(expressions, r, slope); }, rlo, dr, n,
-                             std::nextafter(cutoff, 0.0), 0.25 * cutoff, table, stride, entry.second, ratio, place, name.str());
+                             std::nextafter(cutoff, 0.0), 0.25 * cutoff, table, stride, entry.second, ratio, place, name.str(),
+                             &boundOf(model, shared, g.kind == Function::Density ? 0 : (g.kind == Function::Pair ? 1 : 2)));
             }
         }
     if (takeExpressionError()) {
@@ -215,8 +293,8 @@ DensityTables::GridCheck DensityTables::tryGrid(DensityExpressions& expressions,
                 flaggedPlaces += where.str();
             }
             check.flagged++;
-            for (int p = 0; p < numTypes * numTypes; p++) {
-                double* c = coefficients + offsets[p] + (size_t) k * stride;
+            for (const std::pair<int, int>& block : blocks) {
+                double* c = coefficients + offsets[block.first * numTypes + block.second] + (size_t) k * stride;
                 c[1] = std::nan("");
                 if (numTypes > 1)
                     c[5] = std::nan("");
@@ -232,9 +310,9 @@ DensityTables::GridCheck DensityTables::tryGrid(DensityExpressions& expressions,
     int end = n;
     while (end > 0) {
         bool zero = true;
-        for (int p = 0; p < numTypes * numTypes && zero; p++)
+        for (size_t p = 0; p < blocks.size() && zero; p++)
             for (int c = 0; c < 4; c++)
-                zero &= (coefficients[offsets[p] + (size_t) (end - 1) * stride + stride - 4 + c] == 0.0);
+                zero &= (coefficients[offsets[blocks[p].first * numTypes + blocks[p].second] + (size_t) (end - 1) * stride + stride - 4 + c] == 0.0);
         if (!zero)
             break;
         end--;
@@ -347,6 +425,12 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
         description = "not tabulated (" + unprovable + "): every pair is evaluated exactly";
         return false;
     }
+    // The bounds of the fourth derivatives see the current values of the global parameters.
+    boundValues.clear();
+    for (size_t k = 0; k < expressions.getParameterNames().size(); k++)
+        boundValues[expressions.getParameterNames()[k]] = expressions.getParameterValues()[k];
+    for (auto& bound : bounds)
+        bound.second.setValues(boundValues);
     const char* setting = std::getenv("OPENMM_DENSITY_CPU_VERBOSE");
     bool verbose = (setting != NULL && setting[0] != 0 && setting[0] != '0');
     std::stringstream report;
@@ -448,6 +532,20 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
     report << ": every pair is evaluated exactly";
     description = report.str();
     return false;
+}
+
+FourthDerivativeBound& DensityTables::boundOf(const DensityModel& model, int function, int kind) {
+    if (&model != boundsModel) {
+        bounds.clear();
+        boundsModel = &model;
+    }
+    std::pair<int, int> key(function, kind);
+    auto found = bounds.find(key);
+    if (found == bounds.end()) {
+        found = bounds.emplace(key, FourthDerivativeBound(model, model.getFunction(function).value.getRootNode(), "r", kind == 2)).first;
+        found->second.setValues(boundValues);
+    }
+    return found->second;
 }
 
 DensityTableLayout DensityTables::getTables() const {

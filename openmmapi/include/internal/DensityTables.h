@@ -6,9 +6,11 @@
 
 #include "internal/DensityExpressions.h"
 #include "internal/DensityTableLayout.h"
+#include "internal/FourthDerivativeBound.h"
 #include "internal/windowsExportDensity.h"
 #include <cmath>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -31,11 +33,13 @@ OPENMM_EXPORT_DENSITY std::vector<KnotGrid> findKnots(const DensityModel& model,
  * c0..c3 of interval k at table[k * stride + slot]; ratio[k] is raised to the interval's error
  * ratio, checked as described for DensityTables (infinite where g is not finite), with
  * the global error scale taken over the nodes x >= globalFrom (or from a quarter of the way to
- * where g becomes identically zero, if that is sooner); place[k] says where it peaked.
+ * where g becomes identically zero, if that is sooner); place[k] says where it peaked (only when
+ * OPENMM_DENSITY_CPU_VERBOSE is set: formatting costs more than the check).  With fourth, the
+ * error bound of Hermite interpolation from its bound of the fourth derivative raises ratio too.
  */
 OPENMM_EXPORT_DENSITY void hermiteTable(const std::function<double(double, double&)>& g, double lo, double dr, int n, double lastNode,
                   double globalFrom, double* table, int stride, int slot, std::vector<double>& ratio,
-                  std::vector<std::string>& place, const std::string& name);
+                  std::vector<std::string>& place, const std::string& name, FourthDerivativeBound* fourth = nullptr);
 
 /**
  * Tables of f_ab, f_ba and phi_ab (or r phi_ab, if that needs fewer intervals, as it does when
@@ -69,6 +73,9 @@ class OPENMM_EXPORT_DENSITY DensityTables {
 public:
     static constexpr double Tolerance = 1e-10;
     static constexpr int MaxIntervals = 16384;
+    /** The most memory the tables may take: beyond it (many types with distinct functions)
+     * every pair is evaluated exactly. */
+    static constexpr size_t MaxTableBytes = (size_t) 1 << 30;
     /** Tabulate the functions for the current parameter values of expressions; false if the
      * bound cannot be met.  description says what was done (grid, largest error found). */
     bool build(DensityExpressions& expressions, double cutoff, const std::vector<double>& knotSpacings,
@@ -114,6 +121,13 @@ private:
     };
     // Fill the tables on (rlo, n) and check them.
     GridCheck tryGrid(DensityExpressions& expressions, double cutoff, double rlo, int n, bool pairTimesR);
+    // The bound of the fourth derivative of function (0: as f, 1: as phi, 2: as r phi), made
+    // once per model and function (the symbolic differentiation is the costly part).
+    FourthDerivativeBound& boundOf(const DensityModel& model, int function, int kind);
+    std::map<std::pair<int, int>, FourthDerivativeBound> bounds;
+    const DensityModel* boundsModel = nullptr;
+    std::map<std::string, double> boundValues;  // the global parameters' values
+    std::vector<std::pair<int, int> > blocks;     // a type pair (a, b) of each distinct block
     std::vector<double> storage;  // over-allocated for 64 byte alignment
     double* coefficients = nullptr;
     std::vector<int> offsets;

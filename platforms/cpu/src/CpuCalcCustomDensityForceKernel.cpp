@@ -159,6 +159,9 @@ void CpuCalcCustomDensityForceKernel::initialize(const System& system, const Cus
             tabulated.push_back(model.getPairIndex(a, b));
         }
     }
+    // Each distinct function once (with many types most pairs share a few functions).
+    std::sort(tabulated.begin(), tabulated.end());
+    tabulated.erase(std::unique(tabulated.begin(), tabulated.end()), tabulated.end());
     auto usedBy = [&](const vector<int>& functions) {
         vector<bool> used(names.size(), false);
         for (int index : functions)

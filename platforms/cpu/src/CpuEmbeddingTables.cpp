@@ -5,6 +5,7 @@
 #include "openmm/OpenMMException.h"
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 using namespace DensityPlugin;
@@ -44,6 +45,14 @@ void CpuEmbeddingTables::build(DensityExpressions& expressions, int type, double
         return;
     const int MaxIntervals = DensityTables::MaxIntervals;
     auto F = [&](double rho, double& slope) { return expressions.embedding(type, rho, table.weight, slope); };
+    // The provable part of the error bound: the largest |d4F/drho4| over intervals of rho (m fixed).
+    const DensityModel& model = expressions.getModel();
+    FourthDerivativeBound fourth(model, model.getEmbedding(type).value.getRootNode(), "rho", false);
+    std::map<string, double> values;
+    for (size_t k = 0; k < expressions.getParameterNames().size(); k++)
+        values[expressions.getParameterNames()[k]] = expressions.getParameterValues()[k];
+    values["m"] = table.weight;
+    fourth.setValues(values);
     vector<double> coefficients, ratio;
     vector<string> place;
     // Tabulate on [start, start + n dx]; true if at most n/32 intervals miss the bound (set
@@ -54,7 +63,7 @@ void CpuEmbeddingTables::build(DensityExpressions& expressions, int type, double
         ratio.assign(n, 0.0);
         place.assign(n, string());
         clearExpressionError();
-        hermiteTable(F, start, dx, n, start + n * dx, start, coefficients.data(), 4, 0, ratio, place, "F");
+        hermiteTable(F, start, dx, n, start + n * dx, start, coefficients.data(), 4, 0, ratio, place, "F", &fourth);
         try {
             throwIfExpressionError("");
         }
