@@ -49,11 +49,7 @@ def worker(types, build_dir):
     context.setPositions(positions)
     energy = context.getState(getEnergy=True).getPotentialEnergy().value_in_unit(openmm.unit.kilojoule_per_mole)
     seconds = time.perf_counter() - start
-    info = {}
-    for line in od.cpuKernelInfo(context).splitlines() if hasattr(od, "cpuKernelInfo") else []:
-        if "=" in line:
-            key, value = line.split("=", 1)
-            info[key] = value
+    info = dict(force.getKernelDiagnostics(context))
     added = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
     print(json.dumps({"types": types, "seconds": seconds, "peakMiB": added / 1024.0, "energy": energy,
                       "kernelMiB": float(info.get("memoryBytes", "nan")) / 2**20, "tables": info.get("tables", "")}))

@@ -4,6 +4,9 @@
  *  - a particle at 1e30 nm (non-periodic): the list's padding particle must not be its neighbour;
  *  - a step in f 1e-4 nm wide with a pair inside it: narrower than the tables' check points;
  *  - a steep pair function, r^-12 with a pair at 0.003 nm: the 1e-8 contract holds there too;
+ *  - smooth features narrower than the check points, which only the tables' bound of the fourth
+ *    derivative sees (each shown to fail with OPENMM_DENSITY_CPU_TABLE_BOUND=0): Gaussians
+ *    1e-5 nm wide in f and in phi, a bump 1e-5 wide in F's table, a rounded cusp in f;
  *  - a kinked function whose switching argument is not linear in r: no table is used;
  *  - a derivative that is NaN where the value is finite: the clear non-finite error;
  *  - the same positions after other evaluations give the same forces: bitwise where the list is

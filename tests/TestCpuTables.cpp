@@ -9,6 +9,7 @@
  *  - EAM tables (Cu_u3, LAMMPS' splines and OpenMM's) on grids through their knots, with no
  *    out-of-range table evaluation;
  *  - dense systems whose neighbour lists are longer than one block of the AVX-512 loops;
+ *  - 200 types with the same functions: one shared block of coefficients, bounded memory;
  *  - energies within 1e-8 (relative) of the Reference kernel for the 2D Lucy drop (h = 5) and
  *    FCC copper; the drop's short-ranged pair function tabulated to the end of its range. */
 
@@ -258,6 +259,38 @@ void testLongSegments() {
     }
 }
 
+void testManyTypes() {
+    // 200 types (and 40 with a second pair function on some pairs) with the same functions:
+    // type pairs with the same (f_ab, f_ba, phi_ab) share one block of coefficients, so the
+    // tables take the memory of a handful of blocks, not of 200^2 (7 GB, std::bad_alloc, before).
+    Random random(23);
+    Vec3 box[3] = {Vec3(2.0, 0, 0), Vec3(0, 2.0, 0), Vec3(0, 0, 2.0)};
+    vector<Vec3> positions = randomPoints(random, 400, box, 0, 0.1);
+    for (int types : {200, 40}) {
+        auto make = [&]() {
+            CustomDensityForce* force = new CustomDensityForce();
+            force->setEmbeddingFunction("-sqrt(rho+0.1)");
+            force->setDensityFunction("exp(-3*r)*lucy3d(r,0.9)");
+            force->setPairFunction("0.1*lucy3d(r,0.9)/(r+0.05)");
+            if (types == 40)
+                for (int a = 0; a < types; a += 7)
+                    force->setPairFunction("0.2*lucy3d(r,0.9)", a, (a + 1) % types);
+            force->setNonbondedMethod(CustomDensityForce::CutoffPeriodic);
+            force->setCutoffDistance(0.9);
+            for (size_t i = 0; i < positions.size(); i++)
+                force->addParticle(i % types, 1.0);
+            return force;
+        };
+        map<string, string> info = compareWithReference(make, positions, box, to_string(types) + " types with shared functions", 1e-8, 1e-8);
+        if (info["tabulated"] != "1")
+            fail(to_string(types) + " types: should be tabulated: " + info["tables"]);
+        // At most two blocks, (f, f, phi) and (f, f, 0.2 phi), of about 8000 intervals * 12 doubles
+        // (0.8 MB each); the lists and the rest are small.
+        if (stod(info["memoryBytes"]) > 16e6)
+            fail(to_string(types) + " types: the kernel takes " + info["memoryBytes"] + " bytes");
+    }
+}
+
 void testModelEnergies() {
     // The benchmark models: energies within 1e-8 of the Reference kernel (the contract).
     Random random(11);
@@ -305,6 +338,7 @@ void runTests() {
     testParameterChanges();
     testCopper();
     testLongSegments();
+    testManyTypes();
     testModelEnergies();
 }
 

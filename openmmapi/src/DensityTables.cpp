@@ -223,37 +223,37 @@ DensityTables::GridCheck DensityTables::tryGrid(DensityExpressions& expressions,
     clearExpressionError();
     std::map<std::pair<int, int>, const double*> tabulated;  // (function, kind) -> its first table
     for (const std::pair<int, int>& block : blocks) {
-            const int a = block.first, b = block.second;
-            double* table = coefficients + offsets[a * numTypes + b];
-            vector<std::pair<Function, int> > functions;  // and where in an interval its coefficients go
-            functions.push_back(std::make_pair(Function{Function::Density, a, b}, 0));
-            if (numTypes > 1)
-                functions.push_back(std::make_pair(Function{Function::Density, b, a}, 4));
-            if (expressions.hasPair(a, b))
-                functions.push_back(std::make_pair(Function{timesR ? Function::PairTimesR : Function::Pair, a, b}, stride - 4));
-            for (const auto& entry : functions) {
-                const Function& g = entry.first;
-                // Blocks that share a function (the same expression, DensityModel) share its
-                // table: the first one's coefficients are copied (its errors are in ratio already).
-                int shared = (g.kind == Function::Density ? model.getDensityIndex(g.a, g.b) : model.getPairIndex(g.a, g.b));
-                std::pair<int, int> key(shared, (int) g.kind);
-                auto done = tabulated.find(key);
-                if (done != tabulated.end()) {
-                    for (int k = 0; k < n; k++)
-                        std::copy(done->second + (size_t) k * stride, done->second + (size_t) k * stride + 4,
-                                  table + (size_t) k * stride + entry.second);
-                    continue;
-                }
-                tabulated[key] = table + entry.second;
-                std::stringstream name;
-                name << (g.kind == Function::Density ? "f" : (g.kind == Function::Pair ? "phi" : "r phi")) << "(" << a << "," << b << ")";
-                // The last node is evaluated just inside the cutoff: pairs have r < rc, and a
-                // function may be undefined at rc (e.g. a Discrete1DFunction indexed by r).
-                hermiteTable([&](double r, double& slope) { return g.evaluate(expressions, r, slope); }, rlo, dr, n,
-                             std::nextafter(cutoff, 0.0), 0.25 * cutoff, table, stride, entry.second, ratio, place, name.str(),
-                             &boundOf(model, shared, g.kind == Function::Density ? 0 : (g.kind == Function::Pair ? 1 : 2)));
+        const int a = block.first, b = block.second;
+        double* table = coefficients + offsets[a * numTypes + b];
+        vector<std::pair<Function, int> > functions;  // and where in an interval its coefficients go
+        functions.push_back(std::make_pair(Function{Function::Density, a, b}, 0));
+        if (numTypes > 1)
+            functions.push_back(std::make_pair(Function{Function::Density, b, a}, 4));
+        if (expressions.hasPair(a, b))
+            functions.push_back(std::make_pair(Function{timesR ? Function::PairTimesR : Function::Pair, a, b}, stride - 4));
+        for (const auto& entry : functions) {
+            const Function& g = entry.first;
+            // Blocks that share a function (the same expression, DensityModel) share its
+            // table: the first one's coefficients are copied (its errors are in ratio already).
+            int shared = (g.kind == Function::Density ? model.getDensityIndex(g.a, g.b) : model.getPairIndex(g.a, g.b));
+            std::pair<int, int> key(shared, (int) g.kind);
+            auto done = tabulated.find(key);
+            if (done != tabulated.end()) {
+                for (int k = 0; k < n; k++)
+                    std::copy(done->second + (size_t) k * stride, done->second + (size_t) k * stride + 4,
+                              table + (size_t) k * stride + entry.second);
+                continue;
             }
+            tabulated[key] = table + entry.second;
+            std::stringstream name;
+            name << (g.kind == Function::Density ? "f" : (g.kind == Function::Pair ? "phi" : "r phi")) << "(" << a << "," << b << ")";
+            // The last node is evaluated just inside the cutoff: pairs have r < rc, and a
+            // function may be undefined at rc (e.g. a Discrete1DFunction indexed by r).
+            hermiteTable([&](double r, double& slope) { return g.evaluate(expressions, r, slope); }, rlo, dr, n,
+                         std::nextafter(cutoff, 0.0), 0.25 * cutoff, table, stride, entry.second, ratio, place, name.str(),
+                         &boundOf(model, shared, (int) g.kind));
         }
+    }
     if (takeExpressionError()) {
         check.valid = false;  // e.g. a kernel with h <= 0: let the exact evaluation report it
         return check;

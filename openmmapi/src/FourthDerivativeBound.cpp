@@ -152,6 +152,76 @@ vector<double> naturalSplineCurvatures(const vector<double>& y, double h) {
     return m;
 }
 
+// node as constant * variable^variablePower * (the product of others, each to the power +1 or
+// -1), looking through products, quotients, constants and negation.
+void factorize(const Lepton::ExpressionTreeNode& node, double power, const string& variable, double& constant, double& variablePower,
+               vector<std::pair<Lepton::ExpressionTreeNode, double> >& others) {
+    const Operation& op = node.getOperation();
+    const vector<Lepton::ExpressionTreeNode>& children = node.getChildren();
+    switch (op.getId()) {
+    case Operation::VARIABLE:
+        if (op.getName() == variable) {
+            variablePower += power;
+            return;
+        }
+        break;
+    case Operation::CONSTANT:
+        constant *= std::pow(dynamic_cast<const Operation::Constant&>(op).getValue(), power);
+        return;
+    case Operation::MULTIPLY:
+        factorize(children[0], power, variable, constant, variablePower, others);
+        factorize(children[1], power, variable, constant, variablePower, others);
+        return;
+    case Operation::DIVIDE:
+        factorize(children[0], power, variable, constant, variablePower, others);
+        factorize(children[1], -power, variable, constant, variablePower, others);
+        return;
+    case Operation::RECIPROCAL:
+        factorize(children[0], -power, variable, constant, variablePower, others);
+        return;
+    case Operation::MULTIPLY_CONSTANT:
+        constant *= std::pow(dynamic_cast<const Operation::MultiplyConstant&>(op).getValue(), power);
+        factorize(children[0], power, variable, constant, variablePower, others);
+        return;
+    case Operation::NEGATE:
+        constant = -constant;
+        factorize(children[0], power, variable, constant, variablePower, others);
+        return;
+    case Operation::POWER_CONSTANT:
+        if (children[0].getOperation().getId() == Operation::VARIABLE && children[0].getOperation().getName() == variable) {
+            variablePower += power * dynamic_cast<const Operation::PowerConstant&>(op).getValue();
+            return;
+        }
+        break;
+    default:
+        break;
+    }
+    others.push_back(std::make_pair(node, power));
+}
+
+// variable * node with the variable's powers cancelled where node divides by it (r phi with
+// phi = table(10*r)/(10*r), as in EAM): interval arithmetic cannot cancel r * (1/r) itself,
+// and would bound the fourth derivative of r phi like that of 1/r.
+Lepton::ExpressionTreeNode timesVariable(const Lepton::ExpressionTreeNode& node, const string& variable) {
+    double constant = 1.0, variablePower = 1.0;
+    vector<std::pair<Lepton::ExpressionTreeNode, double> > others;
+    factorize(node, 1.0, variable, constant, variablePower, others);
+    Lepton::ExpressionTreeNode product(new Operation::Constant(constant));
+    for (const auto& other : others) {
+        if (other.second > 0)
+            product = Lepton::ExpressionTreeNode(new Operation::Multiply(), product, other.first);
+        else
+            product = Lepton::ExpressionTreeNode(new Operation::Divide(), product, other.first);
+    }
+    if (variablePower != 0.0) {
+        Lepton::ExpressionTreeNode x(new Operation::Variable(variable));
+        if (variablePower != 1.0)
+            x = Lepton::ExpressionTreeNode(new Operation::PowerConstant(variablePower), x);
+        product = Lepton::ExpressionTreeNode(new Operation::Multiply(), product, x);
+    }
+    return product;
+}
+
 } // namespace
 
 bool FourthDerivativeBound::disabled() {
@@ -203,10 +273,8 @@ FourthDerivativeBound::FourthDerivativeBound(const DensityModel& model, const Le
         tables.push_back(table);
     }
     try {
-        Lepton::ExpressionTreeNode root = function;
-        if (timesVariable)
-            root = Lepton::ExpressionTreeNode(new Operation::Multiply(), Lepton::ExpressionTreeNode(new Operation::Variable(variable)), root);
-        Lepton::ParsedExpression g(root);
+        Lepton::ParsedExpression g = (timesVariable ? Lepton::ParsedExpression(::timesVariable(function, variable)).optimize()
+                                                    : Lepton::ParsedExpression(function));
         for (int k = 0; k < 4; k++)
             g = g.differentiate(variable).optimize();
         flatten(g.getRootNode(), variable);

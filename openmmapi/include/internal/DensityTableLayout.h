@@ -9,7 +9,8 @@ namespace DensityPlugin {
 /**
  * Cubic Hermite tables of f and phi on a uniform grid r_k = rlo + k / invdr, k = 0..n, built
  * from exact values and derivatives (see DensityTables.h).  For the ordered type pair (a, b)
- * the table starts at coefficients + pairOffset[a * numTypes + b]; each interval holds
+ * the table starts at coefficients + pairOffset[a * numTypes + b] (type pairs with the same
+ * three functions share one block: with many types most offsets are equal); each interval holds
  * `stride` doubles: the four coefficients c0..c3 of f_ab (p(t) = c0 + t(c1 + t(c2 + t c3)),
  * t in [0,1)), then (stride 12 only) those of f_ba, then those of phi_ab (or of r phi_ab, see
  * pairTimesR).  With a single type,

@@ -59,6 +59,12 @@ OPENMM_EXPORT_DENSITY void hermiteTable(const std::function<double(double, doubl
  * value, not of the largest value of a sixteenth of the range).  Intervals holding a point
  * where a function switches branch or is singular (setBreakpoints: a step, a kink, the end of
  * a kernel's support or of a table's range), which no check point need see, are flagged.
+ * The check points find the error of interpolating a smooth function, not a feature between
+ * them (a Gaussian 1e-5 nm wide, a rounded cusp): each interval's error is also bounded, from
+ * a provable bound M4 of |g''''| on it (FourthDerivativeBound: the symbolic fourth derivative
+ * under interval arithmetic, over chunks of intervals split where the bound is too large), by
+ * M4 h^4 / 384 (value) and sqrt(3) M4 h^3 / 216 (slope), held to the same allowed error; an
+ * interval without a provable bound is flagged.
  * An interval where the bound is not met (one holding a kink or a step of the function, or a
  * value that is not finite) is flagged: the pair loops evaluate pairs falling in it exactly
  * with Lepton, as they do pairs closer than rlo.  A grid is accepted when at most 1/32 of its
