@@ -275,6 +275,10 @@ FourthDerivativeBound::FourthDerivativeBound(const DensityModel& model, const Le
     try {
         Lepton::ParsedExpression g = (timesVariable ? Lepton::ParsedExpression(::timesVariable(function, variable)).optimize()
                                                     : Lepton::ParsedExpression(function));
+        // The function itself first: Lepton differentiates step, select, min, max ... to the
+        // branches' derivatives (step(r-0.5) r^2 has the fourth derivative 0), so a switch is
+        // seen only where the function itself switches inside the interval.
+        guard = flatten(g.getRootNode(), variable);
         for (int k = 0; k < 4; k++)
             g = g.differentiate(variable).optimize();
         flatten(g.getRootNode(), variable);
@@ -544,7 +548,7 @@ double FourthDerivativeBound::bound(double lo, double hi) {
         scratch[i] = Interval{r.lo, r.hi};
     }
     const Interval& top = scratch.back();
-    if (!(top.lo <= top.hi))
+    if (!(top.lo <= top.hi) || !(scratch[guard].lo <= scratch[guard].hi))
         return infinity;
     double m = std::max(std::fabs(top.lo), std::fabs(top.hi));
     return (m == m ? m : infinity);

@@ -29,6 +29,8 @@ namespace DensityPlugin {
  *    reach past a knot by 1e-9 of the knot spacing (rounding of grids through the knots): what
  *    that neglects, by the Peano kernel of Hermite interpolation, is below 1e-18 h^3 times the
  *    jump of the table's third derivative.
+ * The function itself is evaluated too, and where it switches inside the interval there is no
+ * bound: Lepton's derivatives of step, select, min ... are those of the branches.
  * Not thread-safe (scratch space); copies are independent.
  */
 class OPENMM_EXPORT_DENSITY FourthDerivativeBound {
@@ -73,7 +75,8 @@ private:
     };
     int flatten(const Lepton::ExpressionTreeNode& node, const std::string& variable);
     Interval tableBound(const Table& table, int order, Interval u) const;
-    std::vector<Step> program;
+    std::vector<Step> program;  // the function (up to guard), then its fourth derivative
+    int guard = -1;
     std::vector<std::string> names;
     std::vector<Table> tables;
     std::map<std::string, int> tableIndex;
