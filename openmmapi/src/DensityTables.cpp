@@ -209,6 +209,7 @@ DensityTables::GridCheck DensityTables::tryGrid(DensityExpressions& expressions,
         storage.clear();
         coefficients = nullptr;
         check.valid = false;  // too many distinct functions to tabulate: every pair exactly
+        invalidWhy = "the distinct functions of the type pairs would take more than MaxTableBytes";
         return check;
     }
     storage.assign(perPair * blocks.size() + 8, 0.0);
@@ -256,6 +257,7 @@ DensityTables::GridCheck DensityTables::tryGrid(DensityExpressions& expressions,
     }
     if (takeExpressionError()) {
         check.valid = false;  // e.g. a kernel with h <= 0: let the exact evaluation report it
+        invalidWhy = "evaluating the functions recorded an error";
         return check;
     }
     if (timesR && rlo <= 0.0)
@@ -525,7 +527,7 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
     errorRatio = infinity;
     exactIntervals = 0;
     if (invalid)
-        report << "not tabulated (evaluating the functions recorded an error)";
+        report << "not tabulated (" << invalidWhy << ")";
     else
         report << "not tabulated (no grid of up to " << MaxIntervals << " intervals meets the error bound " << Tolerance
                << " in all but 1/32 of its intervals)";

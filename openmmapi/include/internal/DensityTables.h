@@ -134,6 +134,7 @@ private:
     const DensityModel* boundsModel = nullptr;
     std::map<std::string, double> boundValues;  // the global parameters' values
     std::vector<std::pair<int, int> > blocks;     // a type pair (a, b) of each distinct block
+    std::string invalidWhy;                        // why tryGrid's check was not valid
     std::vector<double> storage;  // over-allocated for 64 byte alignment
     double* coefficients = nullptr;
     std::vector<int> offsets;
