@@ -6,9 +6,8 @@
  *    table(10 r) / (10 r);
  *  - it is useful: on narrow intervals it is within a factor 10 of that;
  *  - where it cannot be proved it is infinite: a step or the end of a kernel's support inside,
- *    sqrt at 0, a table's knot inside. */
+ *    sqrt at 0, a table's knot inside, a periodic spline. */
 
-#include "DensityTestUtilities.h"
 #include "CustomDensityForce.h"
 #include "ReferenceTabulatedFunction.h"
 #include "internal/DensityExpressions.h"
@@ -43,6 +42,8 @@ Subject makeSubject(const string& expression, bool timesR) {
     for (int k = 0; k <= 20; k++)
         values.push_back(exp(-0.1 * k) * cos(0.7 * k));
     force.addTabulatedFunction("tab", new Continuous1DFunction(values, 0.0, 2.0));
+    values.back() = values.front();
+    force.addTabulatedFunction("ptab", new Continuous1DFunction(values, 0.0, 2.0, true));
     force.setNonbondedMethod(CustomDensityForce::CutoffNonPeriodic);
     force.setCutoffDistance(2.0);
     force.addParticle(0, 1.0);
@@ -129,6 +130,7 @@ void runTests() {
     checkUnbounded("lucy3d(r,0.9)", 0.85, 0.95);
     checkUnbounded("sqrt(r)", 0.0, 0.1);
     checkUnbounded("tab(r)", 0.35, 0.45);
+    checkUnbounded("ptab(r)", 0.32, 0.38);  // a periodic spline (not a natural one)
 }
 
 } // namespace

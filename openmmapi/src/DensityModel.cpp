@@ -113,6 +113,29 @@ private:
     int arguments;
 };
 
+/** A copy of a table.  OpenMM's Copy() of a continuous function drops its periodic flag (7.7;
+ * the copy is then a natural spline of the same values, silently another function): those
+ * are made anew with it. */
+TabulatedFunction* copyTable(const TabulatedFunction& table) {
+    vector<double> values;
+    double min[3], max[3];
+    int size[3];
+    if (const Continuous1DFunction* c = dynamic_cast<const Continuous1DFunction*>(&table)) {
+        c->getFunctionParameters(values, min[0], max[0]);
+        return new Continuous1DFunction(values, min[0], max[0], c->getPeriodic());
+    }
+    if (const Continuous2DFunction* c = dynamic_cast<const Continuous2DFunction*>(&table)) {
+        c->getFunctionParameters(size[0], size[1], values, min[0], max[0], min[1], max[1]);
+        return new Continuous2DFunction(size[0], size[1], values, min[0], max[0], min[1], max[1], c->getPeriodic());
+    }
+    if (const Continuous3DFunction* c = dynamic_cast<const Continuous3DFunction*>(&table)) {
+        c->getFunctionParameters(size[0], size[1], size[2], values, min[0], max[0], min[1], max[1], min[2], max[2]);
+        return new Continuous3DFunction(size[0], size[1], size[2], values, min[0], max[0], min[1], max[1], min[2], max[2],
+                                        c->getPeriodic());
+    }
+    return table.Copy();
+}
+
 /** The number of arguments of a tabulated function (one of OpenMM's six classes or ours). */
 int tableArguments(const string& name, const TabulatedFunction& table) {
     if (dynamic_cast<const PiecewiseCubicFunction*>(&table) != NULL ||
@@ -293,7 +316,7 @@ DensityModel::DensityModel(const CustomDensityForce& force) {
             throw OpenMMException("CustomDensityForce: the tabulated function '" + name + "' has the name of a built-in kernel");
         const TabulatedFunction& table = force.getTabulatedFunction(i);
         const LammpsSplineFunction* spline = dynamic_cast<const LammpsSplineFunction*>(&table);
-        tables.emplace_back(spline != NULL ? spline->createPiecewiseCubic() : table.Copy());
+        tables.emplace_back(spline != NULL ? spline->createPiecewiseCubic() : copyTable(table));
         tableNames.push_back(name);
         tableArgumentCounts.push_back(tableArguments(name, *tables.back()));
     }

@@ -1,7 +1,6 @@
 /* Interval arithmetic over a symbolic fourth derivative (see FourthDerivativeBound.h). */
 
 #include "internal/FourthDerivativeBound.h"
-#include "internal/OpenMMVersionCompat.h"
 #include "internal/PiecewiseCubicFunction.h"
 #include "lepton/Operation.h"
 #include "lepton/ParsedExpression.h"
@@ -248,10 +247,8 @@ FourthDerivativeBound::FourthDerivativeBound(const DensityModel& model, const Le
             vector<double> y;
             double min, max;
             c->getFunctionParameters(y, min, max);
-#if OPENMM_DENSITY_PERIODIC_TABLES
             if (c->getPeriodic())
-                y.clear();  // a periodic spline: not bounded here
-#endif
+                y.clear();  // a periodic spline: not the natural one, not bounded here
             if (y.size() < 2 || !(max > min))
                 continue;  // not one we know
             int n = (int) y.size() - 1;

@@ -3,7 +3,7 @@
  * piecewise cubics with LammpsSplineFunction's values, shared work for shared expressions, and
  * the inputs Lepton cannot take (constants that fold to NaN or infinity, which make its
  * optimizer loop; nesting deep enough to overflow its recursive parser) refused with a clear
- * error on every platform. */
+ * error on every platform; a periodic Continuous1DFunction kept periodic. */
 
 #include "CustomDensityForce.h"
 #include "DensityTestUtilities.h"
@@ -13,6 +13,7 @@
 #include "internal/SmoothingKernel.h"
 #include "lepton/Operation.h"
 #include "openmm/Context.h"
+#include "openmm/CustomNonbondedForce.h"
 #include "openmm/State.h"
 #include "openmm/System.h"
 #include "openmm/VerletIntegrator.h"
@@ -212,6 +213,42 @@ static void testSharedTablesOnCpu() {
     require(energyError <= 1e-9 && forceError <= 1e-7 * scale, "CPU tables shared between type pairs give the Reference result");
 }
 
+static void testPeriodicTable(const string& platform) {
+    // A periodic Continuous1DFunction stays periodic (OpenMM 7.7's Copy() drops the flag): phi
+    // = ptab(r) near the end of its range, where the periodic and the natural spline differ,
+    // against OpenMM's own CustomNonbondedForce with the same table.
+    vector<double> values;
+    for (int k = 0; k <= 12; k++)
+        values.push_back(cos(2 * M_PI * k / 12) + 0.3 * sin(4 * M_PI * k / 12));
+    const double r = 0.975;  // in the last of 12 segments of [0, 1]
+    auto energyOf = [&](Force* force, const string& platform) {
+        System system;
+        system.addParticle(1.0);
+        system.addParticle(1.0);
+        system.addForce(force);
+        VerletIntegrator integrator(0.001);
+        Context context(system, integrator, Platform::getPlatformByName(platform));
+        context.setPositions({Vec3(0, 0, 0), Vec3(r, 0, 0)});
+        return context.getState(State::Energy).getPotentialEnergy();
+    };
+    CustomNonbondedForce* openmm = new CustomNonbondedForce("ptab(r)");
+    openmm->addTabulatedFunction("ptab", new Continuous1DFunction(values, 0.0, 1.0, true));
+    openmm->addParticle({});
+    openmm->addParticle({});
+    CustomDensityForce* ours = new CustomDensityForce();
+    ours->setEmbeddingFunction("0");
+    ours->setDensityFunction("0");
+    ours->setPairFunction("ptab(r)");
+    ours->addTabulatedFunction("ptab", new Continuous1DFunction(values, 0.0, 1.0, true));
+    ours->addParticle(0, 1.0);
+    ours->addParticle(0, 1.0);
+    // OpenMM's on its Reference platform (its CPU platform sums nonbonded forces in single precision).
+    double expected = energyOf(openmm, "Reference"), got = energyOf(ours, platform);
+    require(fabs(got - expected) <= DensityTest::tolerances(platform).handEnergy * fabs(expected),
+            "a periodic Continuous1DFunction on " + platform + ": " + to_string(got) + ", OpenMM's " + to_string(expected));
+    cout << "periodic Continuous1DFunction on " << platform << ": " << got << " (OpenMM's CustomNonbondedForce " << expected << ")" << endl;
+}
+
 static void runTests(const string& platform) {
     alarm(300);  // a hang (Lepton's optimizer looping) fails the test instead of stalling ctest
     testKernelsExpanded();
@@ -221,6 +258,7 @@ static void runTests(const string& platform) {
         testSharedTablesOnCpu();  // CPU against Reference
     testNotFiniteConstants(platform);
     testNesting(platform);
+    testPeriodicTable(platform);
 }
 
 DENSITY_PLATFORM_TEST_MAIN(runTests)

@@ -23,7 +23,7 @@ namespace DensityPlugin {
  *  - an operation that switches branch (step, select, min, max, abs, floor, ceil, delta) with
  *    its switching point inside the interval (or on its edge), a singular operation at its
  *    singularity (sqrt, log, division, powers), an operation it does not know (sec, atan2 ...);
- *  - a tabulated function other than a Continuous1DFunction (a natural cubic spline) or a
+ *  - a tabulated function other than a non-periodic Continuous1DFunction (a natural cubic spline) or a
  *    PiecewiseCubicFunction, or one whose argument crosses a knot or leaves its range (a
  *    piecewise cubic's fourth derivative is a sum of deltas at its knots).  An argument may
  *    reach past a knot by 1e-9 of the knot spacing (rounding of grids through the knots): what

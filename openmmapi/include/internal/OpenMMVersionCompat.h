@@ -35,8 +35,4 @@
 #error "openmm-density needs OpenMM 7.7 or newer"
 #endif
 
-/** Continuous1DFunction may be periodic (getPeriodic(); OpenMM 8.1 on): its spline is then not
- * the natural one (FourthDerivativeBound bounds only natural splines). */
-#define OPENMM_DENSITY_PERIODIC_TABLES OPENMM_DENSITY_OPENMM_AT_LEAST(8, 1)
-
 #endif /*OPENMM_DENSITY_OPENMM_VERSION_COMPAT_H_*/
