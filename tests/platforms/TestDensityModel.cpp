@@ -244,9 +244,12 @@ static void testPeriodicTable(const string& platform) {
     ours->addParticle(0, 1.0);
     // OpenMM's on its Reference platform (its CPU platform sums nonbonded forces in single precision).
     double expected = energyOf(openmm, "Reference"), got = energyOf(ours, platform);
-    require(fabs(got - expected) <= DensityTest::tolerances(platform).handEnergy * fabs(expected),
-            "a periodic Continuous1DFunction on " + platform + ": " + to_string(got) + ", OpenMM's " + to_string(expected));
-    cout << "periodic Continuous1DFunction on " << platform << ": " << got << " (OpenMM's CustomNonbondedForce " << expected << ")" << endl;
+    // The natural spline of these values is 1.5% off here; 1e-6 (relative) leaves room for a
+    // GPU's tables, which hold their spline coefficients in float.
+    double difference = fabs(got - expected) / fabs(expected);
+    require(difference <= 1e-6, "a periodic Continuous1DFunction on " + platform + ": relative difference " + to_string(difference * 1e6) + "e-6");
+    cout << "periodic Continuous1DFunction on " << platform << ": " << got << " (OpenMM's CustomNonbondedForce " << expected
+         << ", relative difference " << difference << ")" << endl;
 }
 
 static void runTests(const string& platform) {
