@@ -97,6 +97,20 @@ void DensityPlugin::binParticles(const vector<Vec3>& positions, const Vec3* box,
     }
 }
 
+void DensityPlugin::groupByCell(const CellBinning& binning, vector<int>& cellStart, vector<int>& order) {
+    int n = binning.cellOfParticle.size();
+    int numCells = binning.cells[0] * binning.cells[1] * binning.cells[2];
+    cellStart.assign(numCells + 1, 0);
+    order.resize(n);
+    for (int i = 0; i < n; i++)
+        cellStart[binning.cellOfParticle[i] + 1]++;
+    for (int c = 0; c < numCells; c++)
+        cellStart[c + 1] += cellStart[c];
+    vector<int> fill(cellStart.begin(), cellStart.end() - 1);
+    for (int i = 0; i < n; i++)
+        order[fill[binning.cellOfParticle[i]]++] = i;
+}
+
 namespace {
 
 void allPairs(const vector<Vec3>& positions, vector<NeighborPair>& pairs) {
@@ -125,15 +139,8 @@ void DensityPlugin::findNeighborPairs(const vector<Vec3>& positions, const Vec3*
     const int* dims = grid.cells;
     int numCells = dims[0] * dims[1] * dims[2];
 
-    // Particles sorted by cell (counting sort).
-    vector<int> cellStart(numCells + 1, 0), order(n);
-    for (int i = 0; i < n; i++)
-        cellStart[grid.cellOfParticle[i] + 1]++;
-    for (int c = 0; c < numCells; c++)
-        cellStart[c + 1] += cellStart[c];
-    vector<int> fill(cellStart.begin(), cellStart.end() - 1);
-    for (int i = 0; i < n; i++)
-        order[fill[grid.cellOfParticle[i]]++] = i;
+    vector<int> cellStart, order;
+    groupByCell(grid, cellStart, order);
 
     double cutoff2 = cutoff * cutoff;
     vector<int> neighbors;

@@ -17,7 +17,8 @@ target_include_directories(OpenMMDensityKernelSources PUBLIC "${DENSITY_COMMON_D
 set_target_properties(OpenMMDensityKernelSources PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 function(density_add_common_kernel target)
-    target_sources(${target} PRIVATE "${DENSITY_COMMON_DIR}/src/CommonCalcCustomDensityForceKernel.cpp")
+    target_sources(${target} PRIVATE "${DENSITY_COMMON_DIR}/src/CommonCalcCustomDensityForceKernel.cpp"
+                   "${DENSITY_COMMON_DIR}/src/DensityBlockCandidates.cpp")
     target_include_directories(${target} PRIVATE "${DENSITY_COMMON_DIR}/include" "${DENSITY_COMMON_DIR}/src"
                                "${CMAKE_SOURCE_DIR}/openmmapi/src")
     target_link_libraries(${target} PRIVATE OpenMMDensityKernelSources)

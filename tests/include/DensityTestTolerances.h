@@ -109,6 +109,10 @@ inline Tolerances tolerances(const std::string& platformName) {
             //    tile, against pair forces down to 0.036 in TestSmoothingKernels (measured 9.8e-11
             //    there, 2.7e-9 of it): 1e-8.
             t.energy = t.handEnergy = 1e-10;
+            //  - a rotated or moved system is sorted into other blocks (a new neighbour list),
+            //    so rho's roundings differ as between any two systems: as energies, 1e-10
+            //    (measured 1.4e-11 relative on TestInvariances' rotation).
+            t.invarianceEnergy = 1e-10;
             t.sameEnergy = 1e-9;
             t.handForce = 1e-8;
             //  - forces that must cancel (a perfect lattice) or agree between two evaluations:

@@ -53,6 +53,12 @@ OPENMM_EXPORT_DENSITY void chooseCells(const double* widths, double size, int nu
 OPENMM_EXPORT_DENSITY void binParticles(const std::vector<OpenMM::Vec3>& positions, const OpenMM::Vec3* box, double size,
                                         CellBinning& binning);
 
+/**
+ * The particles grouped by cell (a counting sort): those of cell c are
+ * order[cellStart[c]] .. order[cellStart[c+1]-1], in increasing index.
+ */
+OPENMM_EXPORT_DENSITY void groupByCell(const CellBinning& binning, std::vector<int>& cellStart, std::vector<int>& order);
+
 /** Throw an OpenMMException unless cutoff <= half of each box width (ax, by, cz). */
 OPENMM_EXPORT_DENSITY void checkCutoffAgainstBox(double cutoff, const OpenMM::Vec3* box);
 

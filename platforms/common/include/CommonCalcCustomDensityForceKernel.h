@@ -19,14 +19,19 @@ namespace DensityPlugin {
 /**
  * Evaluates a CustomDensityForce on a GPU (or any device of OpenMM's common compute API).
  * One evaluation is five device passes:
- *   1. findBlockBounds: boxes around blocks of 32 consecutive atoms (device order);
- *   2. findBlockPairs: the block pairs closer than the cutoff (the force's own list);
+ *   1. findBlockBounds: boxes around blocks of 32 consecutive atoms (the force's Morton
+ *      order), and whether an atom has moved half the skin since the candidates were built;
+ *   2. findBlockPairs: of the candidate block pairs (within cutoff + skin, built on the host
+ *      by a cell search when the atoms are sorted: DensityBlockCandidates.h), those closer
+ *      than the cutoff now (the force's own list; the CPU devices' serial walk tests the
+ *      candidates itself);
  *   3. computeDensities (pass 1): rho_i over those 32x32 tiles, fixed-point atomic sums;
  *   4. computeEmbedding: F(rho_i), F'(rho_i) per atom, with the non-finite check;
  *   5. computeForces (pass 2): phi' + F'_i m_j f'_ij + F'_j m_i f'_ji over the same tiles,
  *      into OpenMM's fixed-point force buffer, energies into its energy buffer.
  * Then one small read-back: the block-pair count (the list grows and the evaluation is
- * repeated if it overflowed) and the first particle with a non-finite value, if any.
+ * repeated if it overflowed), whether the candidates are stale (new ones, and the evaluation
+ * again) and the first particle with a non-finite value, if any.
  */
 class CommonCalcCustomDensityForceKernel : public CalcCustomDensityForceKernel {
 public:
@@ -61,8 +66,15 @@ private:
     std::map<std::string, std::string> programDefines() const;
     /** Types and weights in the force's sorted order. */
     void uploadParticleParameters();
-    /** A new sorted order (Morton order of the current positions), uploaded. */
-    void sortAtoms(OpenMM::ContextImpl& context);
+    /** A new sorted order (Morton order of the current positions) and the candidate block
+     * pairs within cutoff + skin (DensityBlockCandidates.h), uploaded. */
+    void rebuildNeighbors(OpenMM::ContextImpl& context);
+    /** Argument lists shared by the main and the per-particle (analysis) programs. */
+    void addBoxArgs(OpenMM::ComputeKernel& kernel);
+    void addTableArgs(OpenMM::ComputeKernel& kernel);
+    void addEmbeddingArgs(OpenMM::ComputeKernel& kernel, OpenMM::ArrayInterface& energy, bool withDerivatives);
+    void addForceArgs(OpenMM::ComputeKernel& kernel, OpenMM::ArrayInterface& forces, OpenMM::ArrayInterface& energy,
+                      bool withDerivatives);
     /** The user's index of our sorted atom k. */
     int userIndex(int k) const;
     /** Copy changed global parameter values to the device. */
@@ -73,6 +85,8 @@ private:
     void throwNonFinite(const std::vector<int>& status);
     /** Pass the device's counts of EAM-table evaluations outside their range to the tables' observers. */
     void reportOutOfRange(const std::vector<int>& status);
+    /** Profiling: the listed tiles' atom pairs, and those within the cutoff (diagnostics). */
+    void countTilePairs();
     /** The status array's size: STATUS_SIZE (densityCommon.cc), then two slots per table. */
     int numStatusSlots() const;
 
@@ -86,17 +100,22 @@ private:
     std::vector<double> globalValues;
     std::vector<int> sortedToDevice;  // the context's atom index of each sorted atom
     bool needSort;
-    int evaluationsSinceSort;
+    bool storeReference;          // the next evaluation keeps its positions as the reference
+    int rebuilds, numCandidates;  // candidate lists built; candidate block pairs in the last
+    double skin, maxMove;         // candidates reach cutoff + skin; valid until an atom moves maxMove
+    OpenMM::Vec3 candidateBox[3]; // the periodic box the candidates were built in
     ForceInfo* info;
+    bool profile;                             // OPENMM_DENSITY_GPU_PROFILE: time each pass
+    std::map<std::string, double> profileMs;  // milliseconds per pass, summed
     OpenMM::ComputeArray particleType, particleWeight, rhoFixed, rho, dFdrho, blockCenter, blockHalfWidth;
     OpenMM::ComputeArray blockPairs, status, globals, virialFixed, pairEnergyFixed, particleEnergy;
     OpenMM::ComputeArray scratchForces, scratchEnergy, sortedPositions, sortedToDeviceArray;
+    OpenMM::ComputeArray candidatePairs, candidateStart, referencePositions;  // candidates grouped by first block
     std::vector<OpenMM::ComputeArray> tableArrays;  // one per table, in the model's order
     std::vector<std::string> tableArgumentTypes;
     std::vector<bool> tableIsCubic;                  // PiecewiseCubicFunction: our own device code
     OpenMM::ComputeKernel gatherKernel, boundsKernel, pairsKernel, densityKernel, embeddingKernel, forceKernel;
     OpenMM::ComputeKernel analysisEmbeddingKernel, analysisForceKernel;
-    int boxArgumentsBounds, boxArgumentsPairs, boxArgumentsDensity, boxArgumentsForce, boxArgumentsAnalysisForce;
 };
 
 } // namespace DensityPlugin

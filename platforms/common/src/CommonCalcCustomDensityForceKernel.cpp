@@ -2,6 +2,7 @@
 
 #include "CommonCalcCustomDensityForceKernel.h"
 #include "CommonDensityKernelSources.h"
+#include "DensityBlockCandidates.h"
 #include "internal/PiecewiseCubicFunction.h"
 #include "internal/NeighborSearch.h"
 #include "openmm/OpenMMException.h"
@@ -14,6 +15,8 @@
 #include "lepton/ParsedExpression.h"
 #include "lepton/Parser.h"
 #include <algorithm>
+#include <chrono>
+#include <functional>
 #include <cstdlib>
 #include <cstring>
 #include <cmath>
@@ -33,6 +36,15 @@ namespace {
 
 /** Threads per work group of the tile passes: one per atom of a block. */
 const int TileSize = 32;
+
+/** Status slots (densityCommon.cc): STATUS_MOVED and STATUS_SIZE. */
+const int StatusMoved = 6, StatusSize = 7;
+
+/** The skin of the candidate block pairs, as a fraction of the cutoff: candidates within
+ * cutoff (1 + SkinFraction), rebuilt when an atom has moved 0.95 of half the skin (the 5%
+ * cover the device's float positions against the host's doubles).  A wide skin costs only
+ * the per-evaluation test of more candidates (findBlockPairs), not more tiles. */
+const double SkinFraction = 0.25;
 
 bool isZero(const Lepton::ParsedExpression& expression) {
     const Lepton::Operation& op = expression.getRootNode().getOperation();
@@ -120,7 +132,7 @@ private:
 CommonCalcCustomDensityForceKernel::CommonCalcCustomDensityForceKernel(string name, const Platform& platform, ComputeContext& cc,
                                                                        const System& system)
     : CalcCustomDensityForceKernel(name, platform), cc(cc), compiled(false), hasAnalysisProgram(false), needSort(true),
-      evaluationsSinceSort(0), info(NULL) {
+      storeReference(true), rebuilds(0), numCandidates(0), info(NULL), profile(getenv("OPENMM_DENSITY_GPU_PROFILE") != NULL) {
 }
 
 CommonCalcCustomDensityForceKernel::~CommonCalcCustomDensityForceKernel() {
@@ -160,12 +172,14 @@ void CommonCalcCustomDensityForceKernel::initialize(const System& system, const 
     dFdrho.initialize(cc, padded, realSize, "densityEmbeddingDerivative");
     blockCenter.initialize(cc, numBlocks, 4 * realSize, "densityBlockCenter");
     blockHalfWidth.initialize(cc, numBlocks, 4 * realSize, "densityBlockHalfWidth");
-    long long allBlockPairs = (long long) numBlocks * (numBlocks + 1) / 2;
-    // A first guess for the list; it grows when an evaluation finds it too short.
-    maxBlockPairs = (int) std::min(allBlockPairs, std::max(1024LL, 48LL * numBlocks));
-    if (method == CustomDensityForce::NoCutoff)
-        maxBlockPairs = (int) std::min<long long>(allBlockPairs, std::numeric_limits<int>::max());
-    blockPairs.initialize(cc, maxBlockPairs, 2 * sizeof(int), "densityBlockPairs");
+    // The block-pair lists are sized when the candidates are built (rebuildNeighbors).
+    maxBlockPairs = 1;
+    blockPairs.initialize(cc, 1, 2 * sizeof(int), "densityBlockPairs");
+    candidatePairs.initialize(cc, 1, 2 * sizeof(int), "densityCandidateBlockPairs");
+    candidateStart.initialize<int>(cc, numBlocks + 1, "densityCandidateStart");
+    referencePositions.initialize(cc, padded, 4 * realSize, "densityReferencePositions");
+    skin = (method == CustomDensityForce::NoCutoff ? 0.0 : SkinFraction * cutoff);
+    maxMove = (method == CustomDensityForce::NoCutoff ? 1e30 : 0.95 * 0.5 * skin);
     // STATUS_SIZE (densityCommon.cc) slots, then two per table (out-of-range counts).
     status.initialize<int>(cc, numStatusSlots(), "densityStatus");
     globals.initialize(cc, std::max<int>(1, globalValues.size()), realSize, "densityGlobals");
@@ -182,7 +196,7 @@ void CommonCalcCustomDensityForceKernel::initialize(const System& system, const 
 }
 
 int CommonCalcCustomDensityForceKernel::numStatusSlots() const {
-    return 6 + 2 * model->getNumTables();
+    return StatusSize + 2 * model->getNumTables();
 }
 
 void CommonCalcCustomDensityForceKernel::uploadParticleParameters() {
@@ -204,7 +218,8 @@ int CommonCalcCustomDensityForceKernel::userIndex(int k) const {
     return cc.getAtomIndex()[sortedToDevice[k]];
 }
 
-void CommonCalcCustomDensityForceKernel::sortAtoms(ContextImpl& context) {
+void CommonCalcCustomDensityForceKernel::rebuildNeighbors(ContextImpl& context) {
+    auto started = std::chrono::steady_clock::now();
     // Morton (Z-order) codes of the positions on a 1024^3 grid over their bounding box (in
     // the box for periodic systems): consecutive atoms of this order are close in space, so
     // the blocks of 32 are compact and few block pairs are within the cutoff.
@@ -248,7 +263,49 @@ void CommonCalcCustomDensityForceKernel::sortAtoms(ContextImpl& context) {
     sortedToDeviceArray.upload(sortedToDevice);
     uploadParticleParameters();
     needSort = false;
-    evaluationsSinceSort = 0;
+
+    // The candidate block pairs: within cutoff + skin of each other now.  The device keeps
+    // these positions as the reference (storeReference) and asks for new candidates when an
+    // atom has moved maxMove from it.
+    vector<pair<int, int> > candidates;
+    if (method == CustomDensityForce::NoCutoff) {
+        for (int x = 0; x < numBlocks; x++)
+            for (int y = x; y < numBlocks; y++)
+                candidates.push_back(std::make_pair(x, y));
+    }
+    else {
+        vector<Vec3> sorted(numAtoms);
+        for (int k = 0; k < numAtoms; k++)
+            sorted[k] = positions[codes[k].second];
+        vector<BlockBox> boxes;
+        computeBlockBoxes(sorted, TileSize, periodic ? box : NULL, boxes);
+        findCandidateBlockPairs(boxes, periodic ? box : NULL, cutoff + skin, candidates);
+    }
+    // Grouped by first block, for the serial walk (one thread per first block).
+    std::sort(candidates.begin(), candidates.end());
+    vector<mm_int2> list(candidates.size());
+    vector<int> start(numBlocks + 1, 0);
+    for (int c = 0; c < (int) candidates.size(); c++) {
+        list[c] = mm_int2(candidates[c].first, candidates[c].second);
+        start[candidates[c].first + 1]++;
+    }
+    for (int b = 0; b < numBlocks; b++)
+        start[b + 1] += start[b];
+    numCandidates = list.size();
+    if (numCandidates > candidatePairs.getSize()) {
+        candidatePairs.resize(numCandidates);
+        blockPairs.resize(numCandidates);
+    }
+    list.resize(candidatePairs.getSize(), mm_int2(0, 0));  // an upload fills the whole array
+    candidatePairs.upload(list.data());
+    candidateStart.upload(start);
+    maxBlockPairs = numCandidates;  // the pruned list is never longer
+    for (int k = 0; k < 3; k++)
+        candidateBox[k] = box[k];
+    storeReference = true;
+    rebuilds++;
+    if (profile)
+        profileMs["hostRebuild"] += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
 }
 
 void CommonCalcCustomDensityForceKernel::copyParametersToContext(ContextImpl& context, const CustomDensityForce& force) {
@@ -312,10 +369,11 @@ string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
     vector<pair<string, string> > functionNames;
     vector<string> cubicNames, discreteNames;
     map<string, int> cubicIndex, discreteIndex;
-    stringstream tableArgs;
+    stringstream tableArgs, tableNames;
     for (int i = 0; i < model->getNumTables(); i++) {
         string arrayName = "densityTable" + cc.intToString(i);
         tableArgs << ", GLOBAL const " << tableArgumentTypes[i] << "* RESTRICT " << arrayName;
+        tableNames << ", " << arrayName;
         if (tableIsCubic[i]) {
             cubicNames.push_back(model->getTableName(i));
             cubicIndex[model->getTableName(i)] = i;
@@ -440,7 +498,7 @@ string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
     }
     const vector<string>& allDerivatives = cc.getEnergyParamDerivNames();
     int numDerivatives = derivativeNames.size();
-    auto derivativeVariable = [&](int k) { return "energyDeriv" + cc.intToString(k); };
+    auto derivativeVariable = [&](int k) { return "energyDerivs[" + cc.intToString(k) + "]"; };
 
     stringstream density, pairTerms, pairDerivatives, self, embedding, embeddingDerivatives;
     string pairTypeLine = numTypes > 1 ? "const int pairType = typeI*" + cc.intToString(numTypes) + "+typeJ;\n" : "";
@@ -503,34 +561,27 @@ string CommonCalcCustomDensityForceKernel::generateSource(bool perParticle) {
     replacements["COMPUTE_SELF_DENSITY"] = self.str();
     replacements["COMPUTE_EMBEDDING"] = embedding.str();
     replacements["PARAMETER_ARGS"] = tableArgs.str();
+    replacements["PARAMETER_NAMES"] = tableNames.str();
     bool derivatives = numDerivatives > 0 && !perParticle;
+    // The pair passes hand energyDerivs to densityPairForce (densityPairs.cc) even without
+    // derivatives: one slot at least.
     stringstream init, save;
+    int numSlots = std::max(1, derivatives ? numDerivatives : 0);
+    init << "mixed energyDerivs[" << numSlots << "];\nfor (int slot = 0; slot < " << numSlots << "; slot++)\n    energyDerivs[slot] = 0;\n";
     for (int k = 0; k < numDerivatives && derivatives; k++) {
         int index = std::find(allDerivatives.begin(), allDerivatives.end(), derivativeNames[k]) - allDerivatives.begin();
-        init << "mixed " << derivativeVariable(k) << " = 0;\n";
         save << "energyParamDerivs[GLOBAL_ID*" << allDerivatives.size() << "+" << index << "] += " << derivativeVariable(k) << ";\n";
     }
     replacements["ENERGY_DERIV_ARGS"] = derivatives ? ", GLOBAL mixed* RESTRICT energyParamDerivs" : "";
     replacements["INIT_ENERGY_DERIVS"] = init.str();
     replacements["SAVE_ENERGY_DERIVS"] = save.str();
+    replacements["ACCUMULATE_EMBEDDING_DERIVS"] = derivatives ? embeddingDerivatives.str() : "";
+    replacements["ACCUMULATE_PAIR_DERIVS"] = derivatives ? pairDerivatives.str() : "";
     // Only the tile walk this device uses (serialTiles, set before): a CPU OpenCL compiler
     // (PoCL) spends most of a Context's set-up compiling, and the walk it skips is half the code.
-    string source = CommonDensityKernelSources::densityCommon + CommonDensityKernelSources::densityBlocks;
-    if (serialTiles)
-        source += CommonDensityKernelSources::densityEmbedding + CommonDensityKernelSources::densityTilesSerial;
-    else
-        source += CommonDensityKernelSources::densityPass + CommonDensityKernelSources::densityEmbedding +
-                  CommonDensityKernelSources::densityForcePass;
-    // The two ACCUMULATE placeholders differ per kernel: name them apart before replacing.
-    size_t embeddingStart = source.find("KERNEL void computeEmbedding");
-    size_t forceStart = source.find("KERNEL void computeForces");
-    string head = source.substr(0, embeddingStart);
-    string embeddingPart = source.substr(embeddingStart, forceStart - embeddingStart);
-    string forcePart = source.substr(forceStart);
-    map<string, string> embeddingReplacement, forceReplacement;
-    embeddingReplacement["ACCUMULATE_ENERGY_DERIVS"] = derivatives ? embeddingDerivatives.str() : "";
-    forceReplacement["ACCUMULATE_ENERGY_DERIVS"] = derivatives ? pairDerivatives.str() : "";
-    source = head + cc.replaceStrings(embeddingPart, embeddingReplacement) + cc.replaceStrings(forcePart, forceReplacement);
+    string source = CommonDensityKernelSources::densityCommon + CommonDensityKernelSources::densityBlocks +
+                    CommonDensityKernelSources::densityPairs + CommonDensityKernelSources::densityEmbedding +
+                    (serialTiles ? CommonDensityKernelSources::densityTilesSerial : CommonDensityKernelSources::densityPass);
     return cc.replaceStrings(source, replacements);
 }
 
@@ -577,89 +628,104 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
     particleEnergy.initialize(cc, padded, rho.getElementSize(), "densityParticleEnergies");
 
     // Argument lists (the device functions' order); box arguments are set per evaluation.
-    auto addBox = [&](ComputeKernel& kernel) {
-        for (int k = 0; k < 5; k++) {
-            if (cc.getUseDoublePrecision())
-                kernel->addArg(mm_double4(0, 0, 0, 0));
-            else
-                kernel->addArg(mm_float4(0, 0, 0, 0));
-        }
-    };
-    auto addTables = [&](ComputeKernel& kernel) {
-        for (ComputeArray& table : tableArrays)
-            kernel->addArg(table);
-    };
     gatherKernel->addArg(cc.getPosq());
     gatherKernel->addArg(sortedToDeviceArray);
     gatherKernel->addArg(sortedPositions);
+    gatherKernel->addArg(status);
     boundsKernel->addArg(sortedPositions);
     boundsKernel->addArg(blockCenter);
     boundsKernel->addArg(blockHalfWidth);
     boundsKernel->addArg(status);
-    boxArgumentsBounds = 4;
-    addBox(boundsKernel);
+    boundsKernel->addArg(referencePositions);
+    boundsKernel->addArg(1);  // storeReference, set per evaluation
+    if (cc.getUseDoublePrecision())
+        boundsKernel->addArg(maxMove * maxMove);
+    else
+        boundsKernel->addArg((float) (maxMove * maxMove));
+    addBoxArgs(boundsKernel);
 
     pairsKernel->addArg(blockCenter);
     pairsKernel->addArg(blockHalfWidth);
+    pairsKernel->addArg(candidatePairs);
+    pairsKernel->addArg(numCandidates);
     pairsKernel->addArg(blockPairs);
     pairsKernel->addArg(status);
     pairsKernel->addArg(maxBlockPairs);
-    boxArgumentsPairs = 5;
-    addBox(pairsKernel);
+    addBoxArgs(pairsKernel);
 
     densityKernel->addArg(sortedPositions);
     densityKernel->addArg(particleType);
     densityKernel->addArg(particleWeight);
-    densityKernel->addArg(blockPairs);
+    // The warp walk's tiles are findBlockPairs' list; the serial walk prunes the candidates itself.
+    densityKernel->addArg(serialTiles ? candidatePairs : blockPairs);
+    densityKernel->addArg(candidateStart);
+    densityKernel->addArg(blockCenter);
+    densityKernel->addArg(blockHalfWidth);
     densityKernel->addArg(status);
     densityKernel->addArg(maxBlockPairs);
     densityKernel->addArg(rhoFixed);
     densityKernel->addArg(globals);
-    boxArgumentsDensity = 8;
-    addBox(densityKernel);
-    addTables(densityKernel);
-
-    auto addEmbeddingArgs = [&](ComputeKernel& kernel, ArrayInterface& energy, bool withDerivatives) {
-        kernel->addArg(particleType);
-        kernel->addArg(particleWeight);
-        kernel->addArg(rhoFixed);
-        kernel->addArg(rho);
-        kernel->addArg(dFdrho);
-        kernel->addArg(status);
-        kernel->addArg(maxBlockPairs);
-        kernel->addArg(energy);
-        kernel->addArg(particleEnergy);
-        kernel->addArg(globals);
-        if (withDerivatives)
-            kernel->addArg(cc.getEnergyParamDerivBuffer());
-        addTables(kernel);
-    };
+    addBoxArgs(densityKernel);
+    addTableArgs(densityKernel);
     addEmbeddingArgs(embeddingKernel, cc.getEnergyBuffer(), derivatives);
-
-    auto addForceArgs = [&](ComputeKernel& kernel, ArrayInterface& forces, ArrayInterface& energy, bool withDerivatives) {
-        kernel->addArg(sortedPositions);
-        kernel->addArg(particleType);
-        kernel->addArg(particleWeight);
-        kernel->addArg(blockPairs);
-        kernel->addArg(status);
-        kernel->addArg(maxBlockPairs);
-        kernel->addArg(dFdrho);
-        kernel->addArg(forces);
-        kernel->addArg(sortedToDeviceArray);
-        kernel->addArg(energy);
-        kernel->addArg(virialFixed);
-        kernel->addArg(pairEnergyFixed);
-        kernel->addArg(globals);
-        addBox(kernel);
-        if (withDerivatives)
-            kernel->addArg(cc.getEnergyParamDerivBuffer());
-        addTables(kernel);
-    };
-    boxArgumentsForce = 13;
     addForceArgs(forceKernel, cc.getLongForceBuffer(), cc.getEnergyBuffer(), derivatives);
     if (!globalValues.empty())
         globals.upload(globalValues, true);  // the defaults; runPasses sends changes
     compiled = true;
+}
+
+void CommonCalcCustomDensityForceKernel::addBoxArgs(ComputeKernel& kernel) {
+    for (int k = 0; k < 5; k++) {
+        if (cc.getUseDoublePrecision())
+            kernel->addArg(mm_double4(0, 0, 0, 0));
+        else
+            kernel->addArg(mm_float4(0, 0, 0, 0));
+    }
+}
+
+void CommonCalcCustomDensityForceKernel::addTableArgs(ComputeKernel& kernel) {
+    for (ComputeArray& table : tableArrays)
+        kernel->addArg(table);
+}
+
+void CommonCalcCustomDensityForceKernel::addEmbeddingArgs(ComputeKernel& kernel, ArrayInterface& energy, bool withDerivatives) {
+    kernel->addArg(particleType);
+    kernel->addArg(particleWeight);
+    kernel->addArg(rhoFixed);
+    kernel->addArg(rho);
+    kernel->addArg(dFdrho);
+    kernel->addArg(status);
+    kernel->addArg(maxBlockPairs);
+    kernel->addArg(energy);
+    kernel->addArg(particleEnergy);
+    kernel->addArg(globals);
+    if (withDerivatives)
+        kernel->addArg(cc.getEnergyParamDerivBuffer());
+    addTableArgs(kernel);
+}
+
+void CommonCalcCustomDensityForceKernel::addForceArgs(ComputeKernel& kernel, ArrayInterface& forces, ArrayInterface& energy,
+                                                      bool withDerivatives) {
+    kernel->addArg(sortedPositions);
+    kernel->addArg(particleType);
+    kernel->addArg(particleWeight);
+    kernel->addArg(serialTiles ? candidatePairs : blockPairs);
+    kernel->addArg(candidateStart);
+    kernel->addArg(blockCenter);
+    kernel->addArg(blockHalfWidth);
+    kernel->addArg(status);
+    kernel->addArg(maxBlockPairs);
+    kernel->addArg(dFdrho);
+    kernel->addArg(forces);
+    kernel->addArg(sortedToDeviceArray);
+    kernel->addArg(energy);
+    kernel->addArg(virialFixed);
+    kernel->addArg(pairEnergyFixed);
+    kernel->addArg(globals);
+    addBoxArgs(kernel);
+    if (withDerivatives)
+        kernel->addArg(cc.getEnergyParamDerivBuffer());
+    addTableArgs(kernel);
 }
 
 void CommonCalcCustomDensityForceKernel::setBoxArguments(ComputeKernel& kernel, int firstIndex) {
@@ -699,45 +765,8 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         scratchForces.initialize<long long>(cc, 3 * cc.getPaddedNumAtoms(), "densityScratchForces");
         scratchEnergy.initialize(cc, cc.getEnergyBuffer().getSize(), cc.getEnergyBuffer().getElementSize(), "densityScratchEnergy");
         // The same argument lists as the main kernels, without energy derivatives.
-        ComputeKernel kernels[2] = {analysisEmbeddingKernel, analysisForceKernel};
-        for (int which = 0; which < 2; which++) {
-            ComputeKernel& kernel = kernels[which];
-            if (which == 0) {
-                kernel->addArg(particleType);
-                kernel->addArg(particleWeight);
-                kernel->addArg(rhoFixed);
-                kernel->addArg(rho);
-                kernel->addArg(dFdrho);
-                kernel->addArg(status);
-                kernel->addArg(maxBlockPairs);
-                kernel->addArg(scratchEnergy);
-                kernel->addArg(particleEnergy);
-                kernel->addArg(globals);
-            }
-            else {
-                kernel->addArg(sortedPositions);
-                kernel->addArg(particleType);
-                kernel->addArg(particleWeight);
-                kernel->addArg(blockPairs);
-                kernel->addArg(status);
-                kernel->addArg(maxBlockPairs);
-                kernel->addArg(dFdrho);
-                kernel->addArg(scratchForces);
-                kernel->addArg(sortedToDeviceArray);
-                kernel->addArg(scratchEnergy);
-                kernel->addArg(virialFixed);
-                kernel->addArg(pairEnergyFixed);
-                kernel->addArg(globals);
-                for (int k = 0; k < 5; k++) {
-                    if (cc.getUseDoublePrecision())
-                        kernel->addArg(mm_double4(0, 0, 0, 0));
-                    else
-                        kernel->addArg(mm_float4(0, 0, 0, 0));
-                }
-            }
-            for (ComputeArray& table : tableArrays)
-                kernel->addArg(table);
-        }
+        addEmbeddingArgs(analysisEmbeddingKernel, scratchEnergy, false);
+        addForceArgs(analysisForceKernel, scratchForces, scratchEnergy, false);
         hasAnalysisProgram = true;
     }
     if (method == CustomDensityForce::CutoffPeriodic) {
@@ -745,44 +774,73 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         cc.getPeriodicBoxVectors(box[0], box[1], box[2]);
         checkCutoffAgainstBox(cutoff, box);
     }
-    // Atoms drift from their sorted neighbours slowly: a new order every 100 evaluations
-    // (a download of the positions) keeps the blocks compact.
-    if (needSort || ++evaluationsSinceSort >= 100)
-        sortAtoms(context);
-    setBoxArguments(boundsKernel, boxArgumentsBounds);
-    setBoxArguments(pairsKernel, boxArgumentsPairs);
-    setBoxArguments(densityKernel, boxArgumentsDensity);
+    // A new order and candidate list when OpenMM reordered its atoms or the box changed;
+    // later also when some atom moved half the skin (the loop below).
+    Vec3 box[3];
+    cc.getPeriodicBoxVectors(box[0], box[1], box[2]);
+    bool boxChanged = false;
+    for (int k = 0; k < 3; k++)
+        boxChanged = boxChanged || box[k] != candidateBox[k];
+    if (needSort || (method == CustomDensityForce::CutoffPeriodic && boxChanged))
+        rebuildNeighbors(context);
+    // The box arguments' first index in each kernel's list (see compilePrograms).
+    setBoxArguments(boundsKernel, 7);
+    setBoxArguments(pairsKernel, 7);
+    setBoxArguments(densityKernel, 11);
     ComputeKernel& embedding = (passes == ForcesAndEnergy ? embeddingKernel : analysisEmbeddingKernel);
     ComputeKernel& forces = (passes == ForcesAndEnergy ? forceKernel : analysisForceKernel);
     if (passes != DensitiesOnly)
-        setBoxArguments(forces, boxArgumentsForce);
+        setBoxArguments(forces, 16);
     // As many threads as the context's energy buffer has slots (each thread adds to its own).
     int numThreads = std::max<int>(TileSize, (int) (cc.getEnergyBuffer().getSize() / TileSize * TileSize));
-    long long allBlockPairs = (long long) numBlocks * (numBlocks + 1) / 2;
     while (true) {
-        pairsKernel->setArg(4, maxBlockPairs);
-        densityKernel->setArg(5, maxBlockPairs);
+        boundsKernel->setArg(5, storeReference ? 1 : 0);
+        pairsKernel->setArg(3, numCandidates);
+        pairsKernel->setArg(6, maxBlockPairs);
+        densityKernel->setArg(8, maxBlockPairs);
         embedding->setArg(6, maxBlockPairs);
-        forces->setArg(5, maxBlockPairs);
+        forces->setArg(8, maxBlockPairs);
         cc.clearBuffer(rhoFixed);
         if (passes == PerParticle) {
             cc.clearBuffer(virialFixed);
             cc.clearBuffer(pairEnergyFixed);
         }
-        gatherKernel->execute(cc.getPaddedNumAtoms());
-        boundsKernel->execute(numBlocks);
-        pairsKernel->execute(numThreads, TileSize);
-        int tileGroup = serialTiles ? 1 : TileSize;
-        densityKernel->execute(numThreads, tileGroup);
-        embedding->execute(numThreads);
-        if (passes != DensitiesOnly)
-            forces->execute(numThreads, tileGroup);
+        // OPENMM_DENSITY_GPU_PROFILE=1: each pass waited for and timed (diagnostics "ms.*",
+        // summed over evaluations), for benchmarks/profile_gpu.py.  Off, the passes queue up.
         vector<int> result;
+        auto timed = [&](const char* name, const std::function<void()>& pass) {
+            if (!profile) {
+                pass();
+                return;
+            }
+            status.download(result);
+            auto started = std::chrono::steady_clock::now();
+            pass();
+            status.download(result);
+            profileMs[name] += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+        };
+        timed("gather", [&] { gatherKernel->execute(cc.getPaddedNumAtoms()); });
+        timed("bounds", [&] { boundsKernel->execute(numBlocks); });
+        // The serial walk tests the candidates itself (the list only for the profile's counts).
+        if (!serialTiles || profile)
+            timed("blockPairs", [&] { pairsKernel->execute(numCandidates); });
+        int tileGroup = serialTiles ? 1 : TileSize;
+        timed("density", [&] { densityKernel->execute(numThreads, tileGroup); });
+        timed("embedding", [&] { embedding->execute(numThreads); });
+        if (passes != DensitiesOnly)
+            timed("forces", [&] { forces->execute(numThreads, tileGroup); });
         status.download(result);
+        if (result[StatusMoved] != 0) {
+            // Some atom moved half the skin: nothing was added anywhere (the passes check);
+            // new candidates from the current positions, and the evaluation again.
+            rebuildNeighbors(context);
+            continue;
+        }
         if (result[0] <= maxBlockPairs) {
+            storeReference = false;
             long long bytes = 0;
             for (ComputeArray* array : {&particleType, &particleWeight, &rhoFixed, &rho, &dFdrho, &blockCenter, &blockHalfWidth,
-                                        &blockPairs, &status, &globals, &virialFixed, &pairEnergyFixed, &particleEnergy,
+                                        &blockPairs, &candidatePairs, &candidateStart, &referencePositions, &status, &globals, &virialFixed, &pairEnergyFixed, &particleEnergy,
                                         &scratchForces, &scratchEnergy, &sortedPositions, &sortedToDeviceArray})
                 if (array->isInitialized())
                     bytes += (long long) array->getSize() * array->getElementSize();
@@ -790,26 +848,87 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
             lastDiagnostics["precision"] = cc.getUseDoublePrecision() ? "double" : cc.getUseMixedPrecision() ? "mixed" : "single";
             lastDiagnostics["atoms"] = std::to_string(numAtoms);
             lastDiagnostics["blocks"] = std::to_string(numBlocks);
-            lastDiagnostics["blockPairs"] = std::to_string(result[0]);
+            if (!serialTiles || profile)
+                lastDiagnostics["blockPairs"] = std::to_string(result[0]);
             lastDiagnostics["maxBlockPairs"] = std::to_string(maxBlockPairs);
+            lastDiagnostics["candidateBlockPairs"] = std::to_string(numCandidates);
+            lastDiagnostics["neighborRebuilds"] = std::to_string(rebuilds);
+            lastDiagnostics["skin"] = std::to_string(skin);
             lastDiagnostics["deviceBytes"] = std::to_string(bytes);
+            if (profile) {
+                profileMs["evaluations"] += 1;
+                for (const auto& entry : profileMs)
+                    lastDiagnostics["ms." + entry.first] = std::to_string(entry.second);
+                if (numAtoms <= 300000)  // the counts take O(tiles x 1024) host time
+                    countTilePairs();
+            }
             reportOutOfRange(result);
             throwNonFinite(result);
             return;
         }
-        // The list was too short: nothing was added anywhere (the passes check first).
-        maxBlockPairs = (int) std::min<long long>(allBlockPairs, (long long) (1.25 * result[0]) + TileSize);
+        // The list was too short (it holds every candidate, so this should not happen):
+        // nothing was added anywhere (the passes check first).
+        maxBlockPairs = std::min(numCandidates, (int) (1.25 * result[0]) + TileSize);
         blockPairs.resize(maxBlockPairs);
     }
 }
 
+void CommonCalcCustomDensityForceKernel::countTilePairs() {
+    // Profiling only (O(tiles x 1024) on the host): of the atom pairs of the listed tiles, how
+    // many the serial walk computes a distance for (near both boxes) and how many are within
+    // the cutoff, the work that counts.
+    vector<int> result;
+    status.download(result);
+    vector<mm_int2> pairs;
+    blockPairs.download(pairs);
+    auto download4 = [&](ComputeArray& array) {
+        vector<double> values(4 * array.getSize());
+        if (cc.getUseDoublePrecision())
+            array.download(values.data());
+        else {
+            vector<float> single(values.size());
+            array.download(single.data());
+            values.assign(single.begin(), single.end());
+        }
+        vector<Vec3> vectors(array.getSize());
+        for (int k = 0; k < (int) vectors.size(); k++)
+            vectors[k] = Vec3(values[4 * k], values[4 * k + 1], values[4 * k + 2]);
+        return vectors;
+    };
+    vector<Vec3> pos = download4(sortedPositions), center = download4(blockCenter), halfWidth = download4(blockHalfWidth);
+    Vec3 box[3];
+    cc.getPeriodicBoxVectors(box[0], box[1], box[2]);
+    const Vec3* periodicBox = (method == CustomDensityForce::CutoffPeriodic ? box : NULL);
+    // The serial walk's row and column tests (densityTilesSerial.cc), in double.
+    auto nearBox = [&](const Vec3& p, int block) {
+        return method == CustomDensityForce::NoCutoff || blockBoxesNear(BlockBox{p, Vec3()}, BlockBox{center[block], halfWidth[block]}, periodicBox, cutoff);
+    };
+    long long visited = 0, walked = 0, inside = 0;
+    for (int t = 0; t < result[0] && t < (int) pairs.size(); t++)
+        for (int a = 0; a < TileSize; a++)
+            for (int b = 0; b < TileSize; b++) {
+                int x = pairs[t].x, y = pairs[t].y, i = x * TileSize + a, j = y * TileSize + b;
+                if (i >= numAtoms || j >= numAtoms || (x == y && b <= a))
+                    continue;
+                visited++;
+                walked += (x == y || (nearBox(pos[i], y) && nearBox(pos[j], x)));
+                Vec3 d = pos[j] - pos[i];
+                if (periodicBox != NULL)
+                    d = minimumImage(d, box);
+                inside += (method == CustomDensityForce::NoCutoff || d.dot(d) < cutoff * cutoff);
+            }
+    lastDiagnostics["tilePairsVisited"] = std::to_string(visited);
+    lastDiagnostics["tilePairsWalked"] = std::to_string(walked);
+    lastDiagnostics["tilePairsInCutoff"] = std::to_string(inside);
+}
+
 void CommonCalcCustomDensityForceKernel::reportOutOfRange(const vector<int>& result) {
     for (int t = 0; t < model->getNumTables(); t++) {
-        int count = result[6 + 2 * t];
+        int count = result[StatusSize + 2 * t];
         if (count == 0 || !tableIsCubic[t])
             continue;
         float x;
-        std::memcpy(&x, &result[6 + 2 * t + 1], sizeof(float));
+        std::memcpy(&x, &result[StatusSize + 2 * t + 1], sizeof(float));
         const PiecewiseCubicFunction& cubic = dynamic_cast<const PiecewiseCubicFunction&>(model->getTable(t));
         // The argument came back as a float: one rounded onto the watched range goes back
         // just outside it, on its side.

@@ -12,9 +12,9 @@ class CommonDensityKernelSources {
 public:
     static const std::string densityCommon;
     static const std::string densityBlocks;
+    static const std::string densityPairs;
     static const std::string densityPass;
     static const std::string densityEmbedding;
-    static const std::string densityForcePass;
     static const std::string densityTilesSerial;
 };
 

@@ -65,8 +65,16 @@
 #define STATUS_BAD_PAIR 3
 #define STATUS_BAD_POSITION 4
 #define STATUS_BAD_TABLE 5
-#define STATUS_SIZE 6
+/* Set when some atom moved more than half the skin since the candidate block pairs were
+ * built: the host builds them again and repeats the evaluation. */
+#define STATUS_MOVED 6
+#define STATUS_SIZE 7
 #define STATUS_NONE 2147483647
+/* Nothing of this evaluation may be added anywhere: the block-pair list overflowed, or the
+ * candidates are stale.  Every pass checks it first. */
+#define DENSITY_SKIP_EVALUATION(status, maxBlockPairs) \
+    ((status)[STATUS_NUM_BLOCK_PAIRS] > (maxBlockPairs) || (status)[STATUS_MOVED] != 0)
+
 /* From STATUS_SIZE on, two slots per table t: how many evaluations of an EAM table fell outside
  * the range its observer watches (STATUS_SIZE+2t: LAMMPS' "density above the table" count),
  * and one such argument as the bits of a float (STATUS_SIZE+2t+1), for the host to report. */
@@ -93,6 +101,7 @@
 
 /* Every program takes the box (unused without periodic boundaries). */
 #define DENSITY_BOX_ARGS real4 boxSize, real4 invBoxSize, real4 boxVecX, real4 boxVecY, real4 boxVecZ
+#define DENSITY_BOX_NAMES boxSize, invBoxSize, boxVecX, boxVecY, boxVecZ
 
 /* An EAM table (PiecewiseCubicFunction), as evaluatePiecewiseCubic in
  * openmmapi/include/internal/PiecewiseCubicFunction.h: interval k holds c0..c3 in the

@@ -10,7 +10,7 @@ KERNEL void computeEmbedding(GLOBAL const int* RESTRICT particleType, GLOBAL con
         GLOBAL int* RESTRICT status, int maxBlockPairs, GLOBAL mixed* RESTRICT energyBuffer,
         GLOBAL mixed* RESTRICT energyOut, GLOBAL const real* RESTRICT globals
         ENERGY_DERIV_ARGS PARAMETER_ARGS) {
-    if (status[STATUS_NUM_BLOCK_PAIRS] > maxBlockPairs)
+    if (DENSITY_SKIP_EVALUATION(status, maxBlockPairs))
         return;
     mixed energy = 0;
     INIT_ENERGY_DERIVS
@@ -35,7 +35,7 @@ KERNEL void computeEmbedding(GLOBAL const int* RESTRICT particleType, GLOBAL con
         energyOut[i] = F;
 #endif
         energy += F;
-        ACCUMULATE_ENERGY_DERIVS
+        ACCUMULATE_EMBEDDING_DERIVS
     }
     energyBuffer[GLOBAL_ID] += energy;
     SAVE_ENERGY_DERIVS
