@@ -823,7 +823,7 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         timed("bounds", [&] { boundsKernel->execute(numBlocks); });
         // The serial walk tests the candidates itself (the list only for the profile's counts).
         if (!serialTiles || profile)
-            timed("blockPairs", [&] { pairsKernel->execute(numCandidates); });
+            timed("blockPairs", [&] { pairsKernel->execute(std::max(1, numCandidates)); });
         int tileGroup = serialTiles ? 1 : TileSize;
         timed("density", [&] { densityKernel->execute(numThreads, tileGroup); });
         timed("embedding", [&] { embedding->execute(numThreads); });
