@@ -34,7 +34,7 @@ endif()
 set(DENSITY_OPENCL_CI_TESTS
     TestOpenCLParametersSingle TestOpenCLParametersMixed TestOpenCLParametersDouble
     TestOpenCLParticleEnergiesMixed TestOpenCLFiniteDifferencesDouble TestOpenCLEnergyConservationMixed
-    TestOpenCLHardInputsDouble)
+    TestOpenCLHardInputsDouble TestOpenCLTableRangeCountsMixed)
 # CUDA needs a GPU, which build machines lack: its entries are opt-in (scripts/gpu-check).
 option(OPENMM_DENSITY_TEST_CUDA "Run the platform test bodies on CUDA (needs an NVIDIA GPU)" OFF)
 if(TARGET OpenMMDensityCUDA AND OPENMM_DENSITY_TEST_CUDA)
