@@ -28,6 +28,7 @@
 #include "CustomDensityForce.h"
 #include "DensityTestUtilities.h"
 #include "GBTestHelpers.h"
+#include "SixTablesModel.h"
 #include "openmm/Context.h"
 #include "openmm/NonbondedForce.h"
 #include "openmm/TabulatedFunction.h"
@@ -258,28 +259,7 @@ void openCase(Case& c, bool cutoff) {
 
 void tableCase(Case& c) {
     c.name = "tabulated functions (six classes)";
-    CustomDensityForce* force = new CustomDensityForce();
-    vector<double> values1, values2, values3;
-    for (int i = 0; i <= 40; i++)
-        values1.push_back(exp(-3.0 * i / 40.0) * (1 - i / 40.0));
-    force->addTabulatedFunction("shape", new Continuous1DFunction(values1, 0.0, 1.2));
-    for (int i = 0; i < 6; i++)
-        for (int j = 0; j < 5; j++)
-            values2.push_back(0.1 * (i + 1) + 0.05 * j * j);
-    force->addTabulatedFunction("surface", new Continuous2DFunction(6, 5, values2, 0.0, 1.2, 0.0, 2.0));
-    for (int i = 0; i < 4 * 4 * 4; i++)
-        values3.push_back(0.01 * (i % 7) + 0.02 * (i / 16));
-    force->addTabulatedFunction("volume", new Continuous3DFunction(4, 4, 4, values3, 0.0, 1.2, 0.0, 1.0, 0.0, 1.0));
-    force->addTabulatedFunction("perType", new Discrete1DFunction({0.8, 1.1}));
-    force->addTabulatedFunction("perPair", new Discrete2DFunction(2, 2, {1.0, 0.6, 0.6, 1.4}));
-    force->addTabulatedFunction("cube", new Discrete3DFunction(1, 1, 2, {0.25, 0.5}));
-    force->setEmbeddingFunction("perType(0)*rho^2 - cube(0,0,1)*sqrt(rho+1)", 0);
-    force->setEmbeddingFunction("perType(1)*rho^2 - cube(0,0,0)*rho", 1);
-    force->setDensityFunction("perPair(0,1)*shape(r)", -1, -1);
-    force->setDensityFunction("shape(r)*surface(r, 1.5)", 0, 0);
-    force->setPairFunction("0.2*surface(r, 0.3)*(1-r/1.2)^2 + volume(r, 0.5, 0.5)*(1-r/1.2)^3", -1, -1);
-    force->setNonbondedMethod(CustomDensityForce::CutoffPeriodic);
-    force->setCutoffDistance(1.2);
+    CustomDensityForce* force = DensityTest::makeSixTablesForce();
     c.system.setDefaultPeriodicBoxVectors(Vec3(2.6, 0, 0), Vec3(0, 2.6, 0), Vec3(0, 0, 2.6));
     addParticles(c, force, 90, Vec3(2.6, 2.6, 2.6), 13);
     c.tables = true;
