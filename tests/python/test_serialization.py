@@ -62,6 +62,38 @@ def test_system_round_trip(platform):
     assert openmm.XmlSerializer.serialize(copy) == xml
 
 
+def _periodic_table_system(periodic):
+    import math
+    force = CustomDensityForce()
+    values = [math.sin(2 * math.pi * i / 20) for i in range(21)]
+    force.addTabulatedFunction("wave", openmm.Continuous1DFunction(values, 0.0, 1.0, periodic))
+    force.setEmbeddingFunction("rho^2")
+    force.setDensityFunction("1 + 0.5*wave(0.7*r)")
+    force.setPairFunction("wave(1.3*r)")
+    system = openmm.System()
+    for _ in range(3):
+        system.addParticle(1.0)
+        force.addParticle(0, 1.0)
+    system.addForce(force)
+    return system
+
+
+def test_periodic_table_round_trip(platform):
+    """A periodic Continuous1DFunction keeps its flag through XML (OpenMM 7.7's Copy() drops
+    it, which DensityModel works around); the flag changes the energy, so a lost flag shows."""
+    x = [openmm.Vec3(0, 0, 0), openmm.Vec3(0.9, 0, 0), openmm.Vec3(0.3, 0.8, 0)]
+    system = _periodic_table_system(True)
+    copy = openmm.XmlSerializer.deserialize(openmm.XmlSerializer.serialize(system))
+    assert CustomDensityForce.cast(copy.getForce(0)).getTabulatedFunction(0).getPeriodic()
+    energies = []
+    for s in (system, copy, _periodic_table_system(False)):
+        context = make_context(s, platform)
+        context.setPositions(x)
+        energies.append(energy_of(context))
+    assert energies[1] == pytest.approx(energies[0], rel=1e-12)
+    assert abs(energies[2] - energies[0]) > 1e-3 * abs(energies[0])   # periodicity matters here
+
+
 def test_force_round_trip():
     system, _ = _system()
     force = CustomDensityForce.cast(system.getForce(0))
