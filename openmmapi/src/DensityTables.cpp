@@ -428,9 +428,7 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
         return false;
     }
     // The bounds of the fourth derivatives see the current values of the global parameters.
-    boundValues.clear();
-    for (size_t k = 0; k < expressions.getParameterNames().size(); k++)
-        boundValues[expressions.getParameterNames()[k]] = expressions.getParameterValues()[k];
+    boundValues = expressions.getParameterValueMap();
     for (auto& bound : bounds)
         bound.second.setValues(boundValues);
     const char* setting = std::getenv("OPENMM_DENSITY_CPU_VERBOSE");

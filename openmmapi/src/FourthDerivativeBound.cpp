@@ -266,6 +266,8 @@ FourthDerivativeBound::FourthDerivativeBound(const DensityModel& model, const Le
         }
         else
             continue;
+        for (int order = 0; order < 4; order++)
+            table.scale[order] = std::pow(table.spacing, -order);
         tableIndex[table.name] = tables.size();
         tables.push_back(table);
     }
@@ -370,7 +372,7 @@ FourthDerivativeBound::Interval FourthDerivativeBound::tableBound(const Table& t
         d[3] = 0.0;
     }
     Range r = cubicRange(d, s0 - k, s1 - k);
-    double scale = std::pow(table.spacing, -order);
+    const double scale = table.scale[order];
     // The coefficients are those of the spline up to rounding (ours, for a Continuous1DFunction):
     // a margin of 1e-12 of the segment's largest term.
     double size = std::fabs(d[0]) + std::fabs(d[1]) + std::fabs(d[2]) + std::fabs(d[3]);

@@ -72,6 +72,13 @@ public:
     const std::vector<double>& getParameterValues() const {
         return parameterValues;
     }
+    /** The global parameters' current values by name (as FourthDerivativeBound::setValues takes them). */
+    std::map<std::string, double> getParameterValueMap() const {
+        std::map<std::string, double> values;
+        for (size_t k = 0; k < parameterValues.size(); k++)
+            values[getParameterNames()[k]] = parameterValues[k];
+        return values;
+    }
     /** Names of the parameters whose energy derivatives are requested. */
     const std::vector<std::string>& getDerivativeNames() const {
         return model->getDerivativeNames();

@@ -72,6 +72,7 @@ private:
         std::vector<double> cubics;
         double origin, spacing, lo, hi;  // lo..hi: where the cubics are the function
         double zeroFrom;                 // identically zero from here (infinity: never)
+        double scale[4];                 // spacing^-order, d^order/dx^order of a cubic in t (set once, not per bound)
     };
     int flatten(const Lepton::ExpressionTreeNode& node, const std::string& variable);
     Interval tableBound(const Table& table, int order, Interval u) const;

@@ -48,9 +48,7 @@ void CpuEmbeddingTables::build(DensityExpressions& expressions, int type, double
     // The provable part of the error bound: the largest |d4F/drho4| over intervals of rho (m fixed).
     const DensityModel& model = expressions.getModel();
     FourthDerivativeBound fourth(model, model.getEmbedding(type).value.getRootNode(), "rho", false);
-    std::map<string, double> values;
-    for (size_t k = 0; k < expressions.getParameterNames().size(); k++)
-        values[expressions.getParameterNames()[k]] = expressions.getParameterValues()[k];
+    std::map<string, double> values = expressions.getParameterValueMap();
     values["m"] = table.weight;
     fourth.setValues(values);
     vector<double> coefficients, ratio;
