@@ -1,9 +1,9 @@
 /* No data lost, no state hidden: on the Reference and CPU platforms, for an EAM crystal
  * (Cu_u3, 256 atoms at 300 K) and a 2D Lucy drop (SPH),
  *  - Context.createCheckpoint / loadCheckpoint and reinitialize(preserveState = true)
- *    continue a run: bitwise on Reference; on CPU within the round-off of a different
- *    summation order (its neighbour list after a restore is built from other positions than
- *    the original run's was), stated below;
+ *    continue a run bitwise, on Reference and on CPU (whose neighbour list after a restore is
+ *    built from other positions than the original run's was: the same positions must still
+ *    give the same forces);
  *  - an XML State (XmlSerializer) restores to the same energy;
  *  - 1, 2, 3, 7 and 16 threads give the same energy (1e-13 relative) and forces (1e-11 of
  *    the largest);
@@ -115,10 +115,11 @@ void testCheckpoints() {
     for (const Model& m : models())
         for (const string& platform : {"Reference", "CPU"}) {
             const string what = m.name + " on " + platform;
-            // CPU: a restored run's neighbour list is built from other positions than the
-            // original's, so its sums run in another order: round-off (1e-16 relative per
-            // step), which these 100 steps may grow to the bound below.
-            const double allowed = (platform == string("Reference") ? 0.0 : 1e-11);
+            // Bitwise on both: the CPU kernel's list after a restore is built from other
+            // positions than the original run's was, but its sums do not depend on that (the
+            // canonical list, CpuDensityNeighborList.h; with OPENMM_DENSITY_CPU_DETERMINISTIC=0
+            // the EAM crystal departs by about 1e-13 nm in these 100 steps).
+            const double allowed = 0.0;
             unique_ptr<Run> run = start(m, platform);
             run->integrator->step(20);
             stringstream checkpoint;

@@ -9,8 +9,9 @@
  *    1e-5 nm wide in f and in phi, a bump 1e-5 wide in F's table, a rounded cusp in f;
  *  - a kinked function whose switching argument is not linear in r: no table is used;
  *  - a derivative that is NaN where the value is finite: the clear non-finite error;
- *  - the same positions after other evaluations give the same forces: bitwise where the list is
- *    rebuilt there, to round-off where a list built nearby is reused (another summation order). */
+ *  - the same positions after other evaluations give the same forces, bitwise, whether the list
+ *    is rebuilt there or a list built nearby is reused (cubic and triclinic boxes, no box; the
+ *    cluster pairs, TestCpuClusterAdversarial, to round-off in the second case). */
 
 #include "TestCpuUtilities.h"
 #include <iostream>
@@ -367,53 +368,80 @@ void testNaNDerivative() {
 }
 
 void testSameForcesAfterHistory() {
-    // EAM-like model (F nonlinear, f and phi tabulated): evaluate at P, then elsewhere (other
-    // densities: before, F's tables were built for them and then used at P), then at P again.
-    // When the neighbour list is rebuilt at P, the result must be the same bits; when a list
-    // built elsewhere is still valid at P, its sums run in another order: round-off only.
-    Random random(21);
-    Vec3 box[3] = {Vec3(2.5, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 2.5)};
-    vector<Vec3> positions = randomPoints(random, 400, box, 0, 0.12);
-    auto make = [&]() {
-        CustomDensityForce* force = new CustomDensityForce();
-        force->setEmbeddingFunction("-sqrt(rho+0.1)+0.01*rho^2");
-        force->setDensityFunction("exp(-3*r)*lucy3d(r,0.9)");
-        force->setPairFunction("0.1*lucy3d(r,0.9)/(r+0.05)");
-        force->setNonbondedMethod(CustomDensityForce::CutoffPeriodic);
-        force->setCutoffDistance(0.9);
-        for (size_t i = 0; i < positions.size(); i++)
-            force->addParticle(0, 1.0);
-        return force;
+    // EAM-like models (F nonlinear, f and phi tabulated): evaluate at P, then elsewhere (other
+    // densities, other lists), then at P again: the same bits, whether the list is rebuilt at P
+    // or a list built at nearby positions is still valid there (the canonical list,
+    // CpuDensityNeighborList.h; with OPENMM_DENSITY_CPU_DETERMINISTIC=0 the second differs in
+    // the last bits).  A cubic box with one type, a triclinic one with two types of different
+    // weights, and no periodicity.
+    struct Case {
+        string name;
+        CustomDensityForce::NonbondedMethod method;
+        Vec3 box[3];
+        int types;
     };
-    for (const string& isa : supportedInstructionSets()) {
-        ScopedEnvironment choose("OPENMM_DENSITY_CPU_ISA", isa);
-        unique_ptr<Run> run = makeRun(make, positions, box, "CPU");
-        State first = run->context->getState(State::Forces | State::Energy);
-        vector<Vec3> squeezed = positions;
-        for (Vec3& p : squeezed)
-            p *= 0.97;  // every density changes; the list is rebuilt
-        run->context->setPositions(squeezed);
-        run->context->getState(State::Forces | State::Energy);
-        run->context->setPositions(positions);  // moved back by more than the skin: rebuilt at P
-        State again = run->context->getState(State::Forces | State::Energy);
-        if (again.getPotentialEnergy() != first.getPotentialEnergy())
-            fail(isa + ": the energy at the same positions changed after other evaluations: " + number(first.getPotentialEnergy()) +
-                 " then " + number(again.getPotentialEnergy()));
-        for (size_t i = 0; i < positions.size(); i++)
-            if (!(again.getForces()[i] == first.getForces()[i]))
-                fail(isa + ": the force on particle " + to_string(i) + " at the same positions changed after other evaluations");
-        // A list built at nearby positions and still valid at P: the same sums in another order.
-        vector<Vec3> nudged = positions;
-        for (Vec3& p : nudged)
-            p += Vec3(1e-3, -2e-3, 5e-4);
-        run->context->setPositions(squeezed);
-        run->context->getState(State::Energy);
-        run->context->setPositions(nudged);
-        run->context->getState(State::Energy);
-        run->context->setPositions(positions);
-        State reused = run->context->getState(State::Forces | State::Energy);
-        checkRelative(reused.getPotentialEnergy(), first.getPotentialEnergy(), 1e-14, isa + ": energy from a reused list");
-        checkForces(reused.getForces(), first.getForces(), 1e-13, isa + ": forces from a reused list");
+    const Case cases[] = {
+        {"cubic box, one type", CustomDensityForce::CutoffPeriodic, {Vec3(2.5, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 2.5)}, 1},
+        {"triclinic box, two types", CustomDensityForce::CutoffPeriodic, {Vec3(2.5, 0, 0), Vec3(0.7, 2.4, 0), Vec3(-0.6, 0.8, 2.3)}, 2},
+        {"no periodicity, two types", CustomDensityForce::CutoffNonPeriodic, {Vec3(2.5, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 2.5)}, 2}};
+    const char* clusterSetting = getenv("OPENMM_DENSITY_CPU_CLUSTERS");
+    const bool clusters = (clusterSetting != NULL && string(clusterSetting) == "1");
+    for (const Case& c : cases) {
+        Random random(21);
+        Vec3 cube[3] = {Vec3(2.5, 0, 0), Vec3(0, 2.5, 0), Vec3(0, 0, 2.5)};
+        vector<Vec3> positions = randomPoints(random, 400, cube, 0, 0.12);
+        const bool periodic = (c.method == CustomDensityForce::CutoffPeriodic);
+        auto make = [&]() {
+            CustomDensityForce* force = new CustomDensityForce();
+            force->setEmbeddingFunction("-sqrt(rho+0.1)+0.01*rho^2");
+            force->setDensityFunction("exp(-3*r)*lucy3d(r,0.9)");
+            force->setPairFunction("0.1*lucy3d(r,0.9)/(r+0.05)");
+            if (c.types == 2) {  // f_01 != f_10 and phi_11 of its own: the loops' two-type path
+                force->setDensityFunction("exp(-2*r)*lucy3d(r,0.9)", 0, 1);
+                force->setPairFunction("0.2*lucy3d(r,0.9)/(r+0.05)", 1, 1);
+            }
+            force->setNonbondedMethod(c.method);
+            force->setCutoffDistance(0.9);
+            for (size_t i = 0; i < positions.size(); i++)
+                force->addParticle(i % c.types, 1.0 + 0.5 * (i % c.types));
+            return force;
+        };
+        for (const string& isa : supportedInstructionSets()) {
+            const string what = isa + ", " + c.name;
+            ScopedEnvironment choose("OPENMM_DENSITY_CPU_ISA", isa);
+            unique_ptr<Run> run = makeRun(make, positions, periodic ? c.box : NULL, "CPU");
+            State first = run->context->getState(State::Forces | State::Energy);
+            vector<Vec3> squeezed = positions;
+            for (Vec3& p : squeezed)
+                p *= 0.97;  // every density changes; the list is rebuilt
+            vector<Vec3> nudged = positions;
+            for (Vec3& p : nudged)
+                p += Vec3(1e-3, -2e-3, 5e-4);
+            // Rebuilt at P (moved back by more than the skin), then reused at P (built at nudged).
+            const vector<vector<Vec3> > histories[2] = {{squeezed, positions}, {squeezed, nudged, positions}};
+            for (const vector<vector<Vec3> >& history : histories) {
+                for (const vector<Vec3>& step : history) {
+                    run->context->setPositions(step);
+                    run->context->getState(State::Energy);
+                }
+                const string when = what + (history.size() == 2 ? ", list rebuilt at P" : ", list built nearby, reused at P");
+                State again = run->context->getState(State::Forces | State::Energy);
+                if (clusters && history.size() == 3) {
+                    // The cluster pairs are built from the fast list (CpuClusterPairs.h): a list
+                    // built nearby sums in another order, so round-off only.
+                    checkRelative(again.getPotentialEnergy(), first.getPotentialEnergy(), 1e-14, when + " (cluster pairs): energy");
+                    checkForces(again.getForces(), first.getForces(), 1e-13, when + " (cluster pairs): forces");
+                    continue;
+                }
+                if (again.getPotentialEnergy() != first.getPotentialEnergy())
+                    fail(when + ": the energy at the same positions changed after other evaluations: " +
+                         number(first.getPotentialEnergy()) + " then " + number(again.getPotentialEnergy()));
+                for (size_t i = 0; i < positions.size(); i++)
+                    if (!(again.getForces()[i] == first.getForces()[i]))
+                        fail(when + ": the force on particle " + to_string(i) + " at the same positions changed after other evaluations");
+            }
+            cout << what << ": the same positions gave the same bits after other evaluations" << endl;
+        }
     }
 }
 

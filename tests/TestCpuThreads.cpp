@@ -78,9 +78,14 @@ void compareThreads(const string& name, function<CustomDensityForce*()> make, co
 
 } // namespace
 
-// By default: a small system on the calling thread alone, a larger one on the whole pool;
-// a system that grows (compressed: more pairs) moves to the pool at its next list build.
-void testAutomaticTeam() {
+// A small system runs on the calling thread alone, a larger one on the whole pool.  With the
+// canonical list (the default) the choice is made from the number of particles (20 listed pairs
+// each), so that it cannot depend on where the list was built (the number of threads changes
+// the sums); with OPENMM_DENSITY_CPU_DETERMINISTIC=0 from the listed pairs, and a system that
+// grows (compressed: more pairs) moves to the pool at its next list build.
+void testAutomaticTeam(bool canonical) {
+    ScopedEnvironment mode("OPENMM_DENSITY_CPU_DETERMINISTIC", canonical ? "1" : "0");
+    const string what = (canonical ? "canonical list" : "fast list");
     Random random(23);
     auto make = [](int n) {
         return [n]() {
@@ -96,24 +101,22 @@ void testAutomaticTeam() {
         };
     };
     ScopedEnvironment threshold("OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD", "300");
-    for (int n : {40, 1500}) {
-        vector<Vec3> positions = randomPoints(random, n, NULL, n == 40 ? 2.0 : 3.5, 0.2);
+    for (int n : {canonical ? 20 : 40, 1500}) {
+        vector<Vec3> positions = randomPoints(random, n, NULL, n < 100 ? 2.0 : 3.5, 0.2);
         unique_ptr<Run> reference = makeRun(make(n), positions, NULL, "Reference");
         unique_ptr<Run> cpu = makeRun(make(n), positions, NULL, "CPU", {{"Threads", "2"}});
         Results got = results(*cpu);
         map<string, string> info = kernelInfo(*cpu);
         double pairs = infoNumber(info, "listEntries");
-        int expected = (pairs < 2 * 300 ? 1 : 2);
+        int expected = ((canonical ? 20.0 * n : pairs) < 2 * 300 ? 1 : 2);
         if ((int) infoNumber(info, "threads") != expected)
-            fail("N = " + to_string(n) + ", " + to_string((long) pairs) + " listed pairs, Threads = 2: the kernel uses " +
+            fail(what + ", N = " + to_string(n) + ", " + to_string((long) pairs) + " listed pairs, Threads = 2: the kernel uses " +
                  info["threads"] + " threads, expected " + to_string(expected));
         Tolerances tol = tolerances("CPU");
-        compareResults(got, results(*reference), tol.energy, tol.force, "N = " + to_string(n) + ", automatic threads");
-        cout << "N = " << n << ": " << pairs << " listed pairs, " << info["threads"] << " thread(s)" << endl;
-        if (n == 40) {
-            if (expected != 1)
-                fail("the small system was expected below the threshold");
-            // Compress it: more pairs, so the next list build moves it to the pool.
+        compareResults(got, results(*reference), tol.energy, tol.force, what + ", N = " + to_string(n) + ", automatic threads");
+        cout << what << ", N = " << n << ": " << pairs << " listed pairs, " << info["threads"] << " thread(s)" << endl;
+        if (expected == 1) {
+            // Compress it: more pairs; on the fast list the next build moves it to the pool.
             vector<Vec3> squeezed(positions);
             for (Vec3& p : squeezed)
                 p *= 0.2;
@@ -121,17 +124,20 @@ void testAutomaticTeam() {
             unique_ptr<Run> reference2 = makeRun(make(n), squeezed, NULL, "Reference");
             Results after = results(*cpu);
             info = kernelInfo(*cpu);
-            if ((int) infoNumber(info, "threads") != 2)
-                fail("compressed to " + info["listEntries"] + " listed pairs, the kernel still uses " + info["threads"] + " thread(s)");
-            if (infoNumber(info, "listEntries") <= 1.25 * 2 * 300)
+            const int now = (canonical ? 1 : 2);
+            if ((int) infoNumber(info, "threads") != now)
+                fail(what + ": compressed to " + info["listEntries"] + " listed pairs, the kernel uses " + info["threads"] +
+                     " thread(s), expected " + to_string(now));
+            if (!canonical && infoNumber(info, "listEntries") <= 1.25 * 2 * 300)
                 fail("the compressed system has only " + info["listEntries"] + " listed pairs (test set-up)");
-            compareResults(after, results(*reference2), tol.energy, tol.force, "N = 40 compressed, automatic threads");
+            compareResults(after, results(*reference2), tol.energy, tol.force, what + ", N = " + to_string(n) + " compressed, automatic threads");
         }
     }
 }
 
 void runTests() {
-    testAutomaticTeam();
+    testAutomaticTeam(true);
+    testAutomaticTeam(false);
     ScopedEnvironment everyThread("OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD", "0");
     {
         Random random(21);

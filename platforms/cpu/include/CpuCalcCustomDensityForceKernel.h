@@ -27,10 +27,15 @@ namespace DensityPlugin {
  *
  *  - a Verlet half list of the pairs closer than cutoff + skin (skin = cutoff / 10), built
  *    through a cell grid by every thread for its own particles, reused until some particle has
- *    moved more than skin / 2 or the box has changed; particles are sorted by cell and the
- *    passes work on a structure-of-arrays copy in that order (cells in Morton order), with
- *    periodic images resolved by a shift per list segment (no minimum-image arithmetic in the
- *    loops);
+ *    moved more than skin / 2 or the box has changed.  By default it is the canonical list
+ *    (CpuDensityNeighborList.h): particles in System order, each pair under an owner chosen
+ *    from the two indices, neighbours sorted, each pair's minimum image computed in the loops,
+ *    and every sum formed term by term in list order, so that the same positions give the same
+ *    forces, bitwise, wherever the list was built (a run restored from a checkpoint continues
+ *    the original exactly; the number of threads is chosen from the number of particles).
+ *    OPENMM_DENSITY_CPU_DETERMINISTIC=0 (and the cluster pairs) use the fast list instead:
+ *    particles sorted by cell (Morton order), periodic images resolved by a shift per list
+ *    segment;
  *  - f and phi (or r phi) are read from cubic Hermite tables built at the first evaluation and
  *    rebuilt when a global parameter they use changes (DensityTables: the error is checked
  *    against exact values at build time to be at most 1e-10 of the functions' magnitude);
@@ -47,15 +52,17 @@ namespace DensityPlugin {
  *    once when the list can be reused: copying the positions, checking the list, both
  *    passes, with barriers between (CpuDensityThreads.h).
  *
- * A system with fewer than 20000 listed pairs per thread of the pool runs on the calling thread
- * alone (a visit of the pool costs more than such pair loops gain from it).
+ * A system with fewer than 20000 listed pairs per thread of the pool (with the canonical list:
+ * fewer than 1000 particles per thread) runs on the calling thread alone (a visit of the pool
+ * costs more than such pair loops gain from it).
  *
  * A second pair structure, cluster pairs (CpuClusterPairs.h), can carry both passes (not the
  * virials, which stay on the half list); chooseClusters() decides after each list build.
  *
  * Environment variables (for tests and comparisons): OPENMM_DENSITY_CPU_ISA (generic, avx2,
  * avx512, avx512-auto), OPENMM_DENSITY_CPU_CLUSTERS (1 or 0: cluster pairs or the half list,
- * whatever chooseClusters() says), OPENMM_DENSITY_CPU_TABLES=0 (every pair exactly),
+ * whatever chooseClusters() says), OPENMM_DENSITY_CPU_DETERMINISTIC=0 (the fast list),
+ * OPENMM_DENSITY_CPU_TABLES=0 (every pair exactly),
  * OPENMM_DENSITY_CPU_MIN_PAIRS_PER_THREAD (that 20000; 0: always every thread),
  * OPENMM_DENSITY_CPU_SKIN (the skin as a fraction of the cutoff), OPENMM_DENSITY_CPU_VERBOSE=1
  * (the table search on stderr).
@@ -137,6 +144,8 @@ private:
     bool chooseTeamSize();
     void setEmbeddingWeights();
     CpuDensity::Particles particleView() const;
+    /** The box for each pair's minimum image (the canonical list in a periodic box), else NULL. */
+    const double* imageBox() const;
     /** After a list build: whether the passes run on the cluster pairs (the rule is in the .cpp). */
     bool chooseClusters() const;
 
@@ -152,6 +161,8 @@ private:
     CpuDensity::ClusterFunctions clusterPasses;
     int clusterSetting = -1;                   // OPENMM_DENSITY_CPU_CLUSTERS: 1 on, 0 off, -1 chooseClusters()
     bool useClusters = false;                  // both passes (without virials) on the cluster pairs
+    bool deterministic = true;                 // the canonical list (OPENMM_DENSITY_CPU_DETERMINISTIC=0: the fast one)
+    CpuDensity::ReducedBox reducedBox{};       // the periodic box of the last prepare()
     CustomDensityForce::NonbondedMethod method;
     double cutoff = 0, skin = 0;
     bool includeSelf = true;

@@ -143,6 +143,13 @@ void CpuCalcCustomDensityForceKernel::initialize(const System& system, const Cus
     clusterSetting = -1;
     if (environment("OPENMM_DENSITY_CPU_CLUSTERS") != NULL)
         clusterSetting = (string(environment("OPENMM_DENSITY_CPU_CLUSTERS")) == "0" ? 0 : 1);
+    // The same positions give the same forces, bitwise (the canonical list,
+    // CpuDensityNeighborList.h), unless OPENMM_DENSITY_CPU_DETERMINISTIC=0 or the cluster pairs,
+    // which need the fast list, are forced on.
+    deterministic = !(environment("OPENMM_DENSITY_CPU_DETERMINISTIC") != NULL &&
+                      string(environment("OPENMM_DENSITY_CPU_DETERMINISTIC")) == "0") &&
+                    clusterSetting != 1;
+    list.setCanonical(deterministic);
     team.setSingle(false);
     threadData.clear();
     setTeamData();
@@ -287,7 +294,7 @@ void CpuCalcCustomDensityForceKernel::refreshParticles() {
     for (ThreadData& data : threadData) {
         data.rho.resize(n + 1);
         data.force.resize(4 * (n + 1));
-        data.scratch.resize(9 * longest + 8);
+        data.scratch.resize(10 * longest + 8);
     }
     particlesChanged = false;
 }
@@ -303,6 +310,8 @@ void CpuCalcCustomDensityForceKernel::setTeamData() {
 }
 
 bool CpuCalcCustomDensityForceKernel::chooseClusters() const {
+    if (deterministic)
+        return false;  // the clusters are built from the fast list
     // The measured rule (benchmarks/README.md, "Cluster pairs"): the half list, always.  Both
     // structures compute the half list's pairs from the same tables.  The cluster loops spend
     // less per lane (no gather of positions, no scatter of forces; about a third of the half
@@ -326,7 +335,11 @@ bool CpuCalcCustomDensityForceKernel::chooseTeamSize() {
     if (pool == 1)
         return false;
     double pairs = 0;
-    if (method == CustomDensityForce::NoCutoff)
+    if (deterministic && method != CustomDensityForce::NoCutoff)
+        // From the number of particles (about 20 listed pairs each), not from the list: the
+        // number of threads changes the sums, and the list depends on where it was built.
+        pairs = 20.0 * list.getNumParticles();
+    else if (method == CustomDensityForce::NoCutoff)
         pairs = 0.5 * list.getNumParticles() * (list.getNumParticles() - 1.0);
     else
         for (const auto& threadList : list.getThreadLists())
@@ -349,8 +362,12 @@ void CpuCalcCustomDensityForceKernel::prepare(ContextImpl& context) {
     bool valid = list.update(positions, box, skin, team, allFinite);
     if (!allFinite)
         checkPositionsFinite(positions);  // throws, naming the first particle
-    if (box != NULL)
+    if (box != NULL) {
         checkCutoffAgainstBox(cutoff, box);
+        const double values[9] = {box[0][0], box[1][0], box[1][1], box[2][0], box[2][1], box[2][2],
+                                  1.0 / box[0][0], 1.0 / box[1][1], 1.0 / box[2][2]};
+        std::copy(values, values + 9, reducedBox.values);
+    }
     if (!valid) {
         bool allPairs = (method == CustomDensityForce::NoCutoff);
         list.build(positions, box, cutoff + skin, allPairs, passes, team);
@@ -415,7 +432,11 @@ void CpuCalcCustomDensityForceKernel::prepareParameters(ContextImpl& context) {
 
 Particles CpuCalcCustomDensityForceKernel::particleView() const {
     return Particles{list.x.data(), list.y.data(), list.z.data(), sortedWeight.data(), sortedType.data(), list.getShifts(),
-                     list.xyzm.data()};
+                     list.xyzm.data(), imageBox(), list.getNumParticles()};
+}
+
+const double* CpuCalcCustomDensityForceKernel::imageBox() const {
+    return (list.isCanonical() && method == CustomDensityForce::CutoffPeriodic ? reducedBox.values : NULL);
 }
 
 template <class Visit>
@@ -435,6 +456,8 @@ void CpuCalcCustomDensityForceKernel::forEachPair(int thread, Visit visit) {
     }
     double cutoff2 = cutoff * cutoff;
     const double* shifts = list.getShifts();
+    const double* image = imageBox();
+    const int dummy = list.getNumParticles();
     for (const Segment& segment : threadList.segments) {
         int i = segment.i;
         const double* s = shifts + 3 * segment.shift;
@@ -442,8 +465,10 @@ void CpuCalcCustomDensityForceKernel::forEachPair(int thread, Visit visit) {
         for (int k = segment.start; k < segment.end; k++) {
             int j = threadList.neighbors[k];
             double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            if (image != NULL)
+                CpuDensity::minimumImage(image, dx, dy, dz);
             double r2 = dx * dx + dy * dy + dz * dz;
-            if (r2 < cutoff2)
+            if (r2 < cutoff2 && j != dummy)
                 visit(i, j, dx, dy, dz, r2);
         }
     }
@@ -515,6 +540,8 @@ void CpuCalcCustomDensityForceKernel::nearSeparation(const NearPair& pair, doubl
     dx = list.x[pair.i] + s[0] - list.x[pair.j];
     dy = list.y[pair.i] + s[1] - list.y[pair.j];
     dz = list.z[pair.i] + s[2] - list.z[pair.j];
+    if (imageBox() != NULL)
+        CpuDensity::minimumImage(imageBox(), dx, dy, dz);
 }
 
 void CpuCalcCustomDensityForceKernel::densityThread(int thread) {

@@ -2,9 +2,11 @@
 
 #include "CpuDensityNeighborList.h"
 #include "internal/NeighborSearch.h"
+#include "openmm/OpenMMException.h"
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 using namespace DensityPlugin;
 using namespace DensityPlugin::CpuDensity;
@@ -89,13 +91,7 @@ void CpuDensityNeighborList::buildThread(int thread, const Vec3* box, double rad
     list.low = begin;
     list.high = end;
     if (allPairs) {
-        // Row i has n - 1 - i pairs: split the triangle into equal areas.
-        int n = order.size();
-        auto row = [&](int t) { return t == numThreads ? n : (int) (n - n * std::sqrt(1.0 - (double) t / numThreads)); };
-        list.rowBegin = row(thread);
-        list.rowEnd = row(thread + 1);
-        list.low = list.rowBegin;
-        list.high = n;
+        allPairRows(thread, list);
         return;
     }
     bool periodic = (box != NULL);
@@ -183,6 +179,105 @@ void CpuDensityNeighborList::buildThread(int thread, const Vec3* box, double rad
     }
 }
 
+void CpuDensityNeighborList::allPairRows(int thread, ThreadList& list) const {
+    // Row i has n - 1 - i pairs: split the triangle into equal areas.
+    int n = order.size();
+    auto row = [&](int t) { return t == numThreads ? n : (int) (n - n * std::sqrt(1.0 - (double) t / numThreads)); };
+    list.rowBegin = row(thread);
+    list.rowEnd = row(thread + 1);
+    list.low = list.rowBegin;
+    list.high = n;
+}
+
+void CpuDensityNeighborList::useSystemOrder() {
+    // The canonical form: the cell order and the wrapped positions serve the search only.
+    const int n = order.size();
+    searchOrder = order;
+    searchRank.resize(n);
+    searchX.resize(n);
+    searchY.resize(n);
+    searchZ.resize(n);
+    largestCell = 0;
+    for (int c = 0; c + 1 < (int) cellStart.size(); c++)
+        largestCell = std::max(largestCell, cellStart[c + 1] - cellStart[c]);
+    for (int k = 0; k < n; k++) {
+        searchRank[order[k]] = k;
+        searchX[k] = x[k];
+        searchY[k] = y[k];
+        searchZ[k] = z[k];
+    }
+    for (int i = 0; i < n; i++)
+        order[i] = i;
+    std::fill(wrapX.begin(), wrapX.end(), 0.0);
+    std::fill(wrapY.begin(), wrapY.end(), 0.0);
+    std::fill(wrapZ.begin(), wrapZ.end(), 0.0);
+}
+
+void CpuDensityNeighborList::buildCanonicalThread(int thread, const Vec3* box, double radius, const PassFunctions& passes) {
+    const int padding = passes.width;
+    const int dummy = order.size();
+    ThreadList& list = lists[thread];
+    list.segments.clear();
+    list.neighbors.clear();
+    list.longestSegment = 0;
+    const int begin = first(thread), end = first(thread + 1);
+    list.low = begin;
+    list.high = end;
+    const bool periodic = (box != NULL);
+    const double radius2 = radius * radius;
+    vector<int> candidates(std::max(largestCell, 1)), found;
+    for (int i = begin; i < end; i++) {
+        // Every neighbour of i through the 27 cells around its own (each seen through the image
+        // that brings it next to i's cell), kept if the pair is i's by the index rule.
+        const int k = searchRank[i], cell = cellOf[k];
+        const int cx = cell % cells[0], cy = (cell / cells[0]) % cells[1], cz = cell / (cells[0] * cells[1]);
+        found.clear();
+        for (int oz = -1; oz <= 1; oz++)
+            for (int oy = -1; oy <= 1; oy++)
+                for (int ox = -1; ox <= 1; ox++) {
+                    int c[3] = {cx + ox, cy + oy, cz + oz}, m[3] = {0, 0, 0};
+                    bool inside = true;
+                    for (int d = 0; d < 3; d++) {
+                        m[d] = (c[d] < 0 ? -1 : (c[d] >= cells[d] ? 1 : 0));
+                        c[d] -= m[d] * cells[d];
+                        inside &= (m[d] == 0);
+                    }
+                    if (!periodic && !inside)
+                        continue;
+                    const int other = cellRank[(c[2] * cells[1] + c[1]) * cells[0] + c[0]];
+                    const int from = cellStart[other], to = cellStart[other + 1];
+                    if (to <= from)
+                        continue;
+                    const double* sh = shifts + 3 * shiftIndex(m[0], m[1], m[2]);
+                    const int count = passes.select(searchX.data(), searchY.data(), searchZ.data(), from, to, searchX[k] + sh[0],
+                                                    searchY[k] + sh[1], searchZ[k] + sh[2], radius2, k, candidates.data());
+                    for (int q = 0; q < count; q++) {
+                        const int j = searchOrder[candidates[q]];
+                        const bool mine = ((i < j) == (((i + j) & 1) != 0));
+                        if (j != i && mine)
+                            found.push_back(j);
+                    }
+                }
+        if (found.empty())
+            continue;
+        // Sorted, and each neighbour once (in a small box two images of a neighbour may both be
+        // within the radius; the pair loops take the nearest).
+        std::sort(found.begin(), found.end());
+        found.erase(std::unique(found.begin(), found.end()), found.end());
+        list.low = std::min(list.low, found.front());
+        list.high = std::max(list.high, found.back() + 1);
+        const int start = list.neighbors.size();
+        list.neighbors.insert(list.neighbors.end(), found.begin(), found.end());
+        while ((list.neighbors.size() - start) % padding != 0) {
+            list.neighbors.push_back(dummy);
+            list.high = dummy + 1;
+        }
+        const int stop = list.neighbors.size();
+        list.segments.push_back(Segment{i, NoShift, start, stop});
+        list.longestSegment = std::max(list.longestSegment, stop - start);
+    }
+}
+
 void CpuDensityNeighborList::build(const vector<Vec3>& positions, const Vec3* box, double radius, bool allPairs,
                                    const PassFunctions& passes, ThreadTeam& threads) {
     numThreads = threads.getSize();
@@ -208,6 +303,19 @@ void CpuDensityNeighborList::build(const vector<Vec3>& positions, const Vec3* bo
             xyzm[k] = 0.0;
     }
     copyPositions(positions, threads);
+    if (canonical && !allPairs) {
+        useSystemOrder();
+        copyPositions(positions, threads);  // as given, in System order
+        if (box != NULL) {
+            // The pair loops' nearest integers (minimumImage) hold for |d / width| < 2^51.
+            const double widest = 1e12;
+            for (int k = 0; k < n; k++)
+                if (!(std::fabs(z[k]) < widest * box[2][2] && std::fabs(y[k]) < widest * box[1][1] &&
+                      std::fabs(x[k]) < widest * box[0][0]))
+                    throw OpenMM::OpenMMException("CustomDensityForce: particle " + std::to_string(k) +
+                                                  " is more than 1e12 box lengths from the periodic box; wrap the positions into the box");
+        }
+    }
     // Particle n is the dummy that pads segments: far from everything, so never within the
     // cutoff.  A fixed "far" point (say 1e30) is not: a particle may sit there.  So it goes
     // beyond twice the largest coordinate, which no particle reaches while the list is valid
@@ -220,7 +328,10 @@ void CpuDensityNeighborList::build(const vector<Vec3>& positions, const Vec3* bo
     for (int k = 0; k < 3; k++)
         xyzm[4 * n + k] = far;
     lists.resize(numThreads);
-    threads.run([&](int thread) { buildThread(thread, box, radius, allPairs, passes); });
+    if (canonical && !allPairs)
+        threads.run([&](int thread) { buildCanonicalThread(thread, box, radius, passes); });
+    else
+        threads.run([&](int thread) { buildThread(thread, box, radius, allPairs, passes); });
     builtPositions = positions;
     builtPeriodic = (box != NULL);
     for (int k = 0; k < 3; k++)
@@ -307,6 +418,8 @@ size_t CpuDensityNeighborList::getMemoryBytes() const {
     size_t bytes = (x.capacity() + y.capacity() + z.capacity() + wrapX.capacity() + wrapY.capacity() + wrapZ.capacity()) * sizeof(double);
     bytes += (order.capacity() + cellOf.capacity() + cellStart.capacity() + cellRank.capacity()) * sizeof(int);
     bytes += builtPositions.capacity() * sizeof(Vec3) + xyzm.capacityBytes();
+    bytes += (searchX.capacity() + searchY.capacity() + searchZ.capacity()) * sizeof(double) +
+             (searchOrder.capacity() + searchRank.capacity()) * sizeof(int);
     for (const ThreadList& list : lists)
         bytes += list.segments.capacity() * sizeof(Segment) + list.neighbors.capacity() * sizeof(int);
     return bytes;

@@ -13,11 +13,25 @@
 namespace DensityPlugin {
 
 /**
- * Particles are sorted by cell (for locality); everything the passes see is in that order.
- * In a periodic box the list is built after wrapping every particle into the box, and each
- * pair is stored with the lattice shift that makes it the minimum image, so that the pair
- * loops need no minimum-image arithmetic: particle k (sorted) is at
- * positions[order[k]] + wrap[k], and a segment's shift is added to its particle i.
+ * Two forms, chosen by setCanonical() before a build:
+ *
+ * Canonical (the kernel's default): the same positions give the same forces, bitwise, from
+ * whatever positions the list was built (a run restored from a checkpoint builds its list
+ * elsewhere than the original run did, and must continue it exactly).  Particles stay in
+ * System order at their given coordinates; pair (i, j) is listed once, under i or j by a rule
+ * of the two indices alone (the lower index if i + j is odd, else the higher: each particle
+ * owns about half its pairs, whatever the System's order); each particle's neighbours are one
+ * segment, sorted by index; in a periodic box each pair takes its minimum image in the pair
+ * loops (Particles::box).  With the passes' term-by-term sums (CpuDensityPasses.h), the only
+ * difference a list built elsewhere makes is pairs beyond the cutoff, which add exact zeros.
+ *
+ * Fast (OPENMM_DENSITY_CPU_DETERMINISTIC=0, and the cluster pairs): particles sorted by cell
+ * (for locality); in a periodic box the list is built after wrapping every particle into the
+ * box, and each pair is stored with the lattice shift that makes it the minimum image, so that
+ * the pair loops need no minimum-image arithmetic: particle k (sorted) is at
+ * positions[order[k]] + wrap[k], and a segment's shift is added to its particle i.  Sums then
+ * follow the cell order of the positions the list was built from.
+ *
  * Thread t owns the particles [first(t), first(t+1)) and the segments listing their pairs.
  */
 class CpuDensityNeighborList {
@@ -48,6 +62,15 @@ public:
      * coordinates are finite; then the decision, from every thread's largest displacement. */
     void updateThread(const std::vector<OpenMM::Vec3>& positions, int thread, double& largest, bool& finite);
     bool stillValid(int numParticles, const OpenMM::Vec3* box, double skin, const std::vector<double>& largest) const;
+    /** The canonical form (see above) for the next build; the default is the fast one. */
+    void setCanonical(bool value) {
+        if (value != canonical)
+            built = false;
+        canonical = value;
+    }
+    bool isCanonical() const {
+        return canonical;
+    }
     /** Whether the list is built, for numParticles particles. */
     bool isCurrent(int numParticles) const {
         return built && numParticles == (int) builtPositions.size();
@@ -85,8 +108,16 @@ public:
 private:
     void sortIntoCells(const std::vector<OpenMM::Vec3>& positions, const OpenMM::Vec3* box, double radius, bool allPairs);
     void buildThread(int thread, const OpenMM::Vec3* box, double radius, bool allPairs, const CpuDensity::PassFunctions& passes);
+    void buildCanonicalThread(int thread, const OpenMM::Vec3* box, double radius, const CpuDensity::PassFunctions& passes);
+    void allPairRows(int thread, ThreadList& list) const;
+    void useSystemOrder();
     int numThreads = 1;
-    bool built = false;
+    bool built = false, canonical = false;
+    // The canonical form's search: wrapped positions in cell order (searchX..), the particle of
+    // each (searchOrder) and the place of each particle (searchRank).
+    std::vector<double> searchX, searchY, searchZ;
+    std::vector<int> searchOrder, searchRank;
+    int largestCell = 0;
     std::vector<double> wrapX, wrapY, wrapZ;   // per sorted particle
     std::vector<OpenMM::Vec3> builtPositions;  // per System particle, when built
     OpenMM::Vec3 builtBox[3];

@@ -26,14 +26,49 @@ namespace CpuDensity {
 typedef DensityTableLayout Tables;
 
 
-/** Particle data in the neighbour list's (cell-sorted) order. */
+/** Particle data in the neighbour list's order (System order for the canonical list). */
 struct Particles {
-    const double *x, *y, *z;  // positions, shifted into the box the list was built in
+    const double *x, *y, *z;  // positions: as given (canonical list), or shifted into the box the list was built in
     const double* m;          // density weights
     const int* type;          // compact type indices
     const double* shifts;     // 27 periodic image shifts (x, y, z, 0), added to particle i of a pair; 32-byte aligned
     const double* xyzm;       // the same positions and weights as (x, y, z, m) per particle, 32-byte aligned
+    const double* box;        // canonical list in a periodic box: ReducedBox::values, each pair's minimum image; else NULL
+    int dummy;                // the index of the particle that pads segments (N): never a neighbour
 };
+
+/**
+ * A periodic box in OpenMM's reduced form for the minimum image of one pair:
+ * values = (ax, bx, by, cx, cy, cz, 1/ax, 1/by, 1/cz).
+ */
+struct ReducedBox {
+    double values[9];
+};
+
+// The nearest integer to u (ties to even) for |u| < 2^51, by adding and subtracting 1.5 * 2^52:
+// plain additions, which every instruction set vectorises (SSE2 has no floor).
+inline double nearestInteger(double u) {
+    const double magic = 6755399441055744.0;
+    return (u + magic) - magic;
+}
+
+/**
+ * The minimum image of the separation (dx, dy, dz) in the reduced box b (ReducedBox::values),
+ * c first, then b, then a, as the Reference kernel does: exact for pairs within a cutoff of at
+ * most half the box widths.  The result depends only on the two particles' positions, never on
+ * where the neighbour list was built, so the same positions give the same bits.
+ */
+inline void minimumImage(const double* __restrict b, double& dx, double& dy, double& dz) {
+    const double nc = nearestInteger(dz * b[8]);
+    dx -= nc * b[3];
+    dy -= nc * b[4];
+    dz -= nc * b[5];
+    const double nb = nearestInteger(dy * b[7]);
+    dx -= nb * b[1];
+    dy -= nb * b[2];
+    const double na = nearestInteger(dx * b[6]);
+    dx -= na * b[0];
+}
 
 /**
  * A 64-byte aligned array of doubles (for whole-vector loads of table rows and particles).
@@ -132,7 +167,14 @@ struct NearPair {
 /**
  * Pass 1 over a thread's segments: for every listed pair with rlo <= r < rc add m_j f_ij(r) to
  * rho[i] and m_i f_ji(r) to rho[j].  Pairs with r < rlo (within the cutoff) are appended to near
- * for exact evaluation.  scratch holds at least 9 * (longest segment) doubles.
+ * for exact evaluation.  scratch holds at least 10 * (longest segment) doubles.
+ *
+ * Every sum is formed in the order of the segments and of their entries, one term after the
+ * other (the vector loops compute the terms; scalar loops add them up): a pair beyond the
+ * cutoff, or a padding entry, adds an exact zero, so the sums do not depend on which of them
+ * the list holds, nor on where in a vector a pair falls.  With the canonical list (System
+ * order, neighbours sorted, each pair's image from its positions) the same positions therefore
+ * give the same bits, whenever and from wherever the list was built.
  */
 typedef void (*DensityPassFunction)(const Particles& particles, const Tables& tables, const Segment* segments,
                                     int numSegments, const int* neighbors, double* rho, double* scratch,

@@ -101,6 +101,25 @@ inline void separations8(const double* xyzm, const int* js, __m512d xi, __m512d 
     dz = _mm512_sub_pd(zi, z);
 }
 
+// minimumImage (CpuDensityPasses.h) for eight pairs: the canonical list in a periodic box.
+inline void minimumImage8(const double* b, __m512d& dx, __m512d& dy, __m512d& dz) {
+    const __m512d magic = _mm512_set1_pd(6755399441055744.0);
+    const __m512d nc = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(dz, _mm512_set1_pd(b[8])), magic), magic);
+    dx = _mm512_fnmadd_pd(nc, _mm512_set1_pd(b[3]), dx);
+    dy = _mm512_fnmadd_pd(nc, _mm512_set1_pd(b[4]), dy);
+    dz = _mm512_fnmadd_pd(nc, _mm512_set1_pd(b[5]), dz);
+    const __m512d nb = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(dy, _mm512_set1_pd(b[7])), magic), magic);
+    dx = _mm512_fnmadd_pd(nb, _mm512_set1_pd(b[1]), dx);
+    dy = _mm512_fnmadd_pd(nb, _mm512_set1_pd(b[2]), dy);
+    const __m512d na = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(dx, _mm512_set1_pd(b[6])), magic), magic);
+    dx = _mm512_fnmadd_pd(na, _mm512_set1_pd(b[0]), dx);
+}
+
+// The lanes of eight neighbours that are the padding particle.
+inline __mmask8 padding8(const int* js, int dummy) {
+    return _mm256_cmpeq_epi32_mask(_mm256_loadu_si256((const __m256i*) js), _mm256_set1_epi32(dummy));
+}
+
 inline __m512d squared8(__m512d dx, __m512d dy, __m512d dz) {
     return _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
 }
@@ -130,14 +149,14 @@ const int Block = 64;
 // Pass 1 in two stages per block of a segment's pairs (as pass 2 below: the table rows are
 // found for the whole block before any is loaded).  MULTI: several types, rows of 12 doubles
 // (f_ab, f_ba, phi_ab) from the tables of each lane's type pair.
-template <bool MULTI>
+template <bool MULTI, bool MINIMAGE>
 void densityPassExplicit(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                          const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
     const double* xyzm = p.xyzm;
     const double* table = tables.coefficients + (MULTI ? 0 : tables.pairOffset[0]);
     const __m512d cutoff2 = _mm512_set1_pd(tables.cutoff2), rlo2 = _mm512_set1_pd(tables.rlo2);
     alignas(64) int offset[8], rowOffset[Block], base[8];
-    alignas(64) double st[Block], sr2[Block], sm[Block];
+    alignas(64) double st[Block], sr2[Block], sm[Block], sself[Block];
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
         const int i = segment.i;
@@ -147,7 +166,7 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
         const int* rowsOfI = tables.pairOffset + (MULTI ? p.type[i] * tables.numTypes : 0);
         const int* js = neighbors + segment.start;
         const int count = segment.end - segment.start;
-        __m512d sum = _mm512_setzero_pd();
+        double sum = 0.0;
         int nearCount = 0;
         for (int from = 0; from < count; from += Block) {
             const int size = std::min(Block, count - from);
@@ -155,6 +174,8 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
             for (int k = 0; k < size; k += 8) {
                 __m512d dx, dy, dz, mj;
                 separations8(xyzm, js + from + k, xi, yi, zi, dx, dy, dz, mj, offset);
+                if (MINIMAGE)
+                    minimumImage8(p.box, dx, dy, dz);
                 const __m512d r2 = squared8(dx, dy, dz);
                 if (MULTI)
                     pairTables8(p.type, rowsOfI, js + from + k, base);
@@ -174,22 +195,25 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
                     fji = cubic8(c0, c1, c2, c3, t);
                 }
                 const __m512d r2 = _mm512_load_pd(sr2 + k);
-                const __mmask8 within = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ);
+                const __mmask8 within = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ) & ~padding8(js + from + k, p.dummy);
                 const __mmask8 exact = within & (_mm512_cmp_pd_mask(r2, rlo2, _CMP_LT_OQ) | _mm512_cmp_pd_mask(f, f, _CMP_UNORD_Q) |
                                                  _mm512_cmp_pd_mask(fji, fji, _CMP_UNORD_Q));
                 const __m512d used = _mm512_maskz_mov_pd(within & ~exact, f);
                 const __m512d usedji = (MULTI ? _mm512_maskz_mov_pd(within & ~exact, fji) : used);
-                sum = _mm512_fmadd_pd(_mm512_load_pd(sm + k), used, sum);
+                _mm512_store_pd(sself + k, _mm512_mul_pd(_mm512_load_pd(sm + k), used));
                 // The neighbours of one segment are distinct (the padding repeats the dummy, but
                 // adds 0 to it), so a gather and a scatter do the eight updates at once.
                 const __m256i jv = _mm256_loadu_si256((const __m256i*) (js + from + k));
                 _mm512_i32scatter_pd(rho, jv, _mm512_fmadd_pd(mi, usedji, _mm512_i32gather_pd(jv, rho, 8)), 8);
                 nearCount += __builtin_popcount(exact);
             }
+            // rho_i term by term in list order (CpuDensityPasses.h), not lane by lane.
+            for (int k = 0; k < size; k++)
+                sum += sself[k];
         }
-        rho[i] += _mm512_reduce_add_pd(sum);
+        rho[i] += sum;
         if (nearCount > 0)
-            collectNearPairs<MULTI>(p, tables, segment, p.x[i] + shift[0], p.y[i] + shift[1], p.z[i] + shift[2], neighbors, near);
+            collectNearPairs<MULTI, MINIMAGE>(p, tables, segment, p.x[i] + shift[0], p.y[i] + shift[1], p.z[i] + shift[2], neighbors, near);
     }
 }
 
@@ -198,7 +222,7 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
 // single loop each lane's table load waits on its distance (gather, 1/sqrt, locate, through
 // memory), a chain longer than the out-of-order window can hide; staged, the rows are known
 // well before they are loaded.
-template <bool MULTI, bool RPHI>
+template <bool MULTI, bool RPHI, bool MINIMAGE>
 double forcePassExplicit(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                          const int* neighbors, const double* dFdrho, double* force) {
     const double* xyzm = p.xyzm;
@@ -209,6 +233,7 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
     const __m512d pairEnd = _mm512_set1_pd(tables.pairEnd);
     alignas(64) int offset[Block], rowOffset[Block], base[8];
     alignas(64) double sx[Block], sy[Block], sz[Block], sr[Block], srinv[Block], st[Block], sw[Block], swji[Block];
+    alignas(64) double gxs[Block], gys[Block], gzs[Block], phis[Block];
     double energy = 0.0;
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
@@ -218,7 +243,7 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
                       zi = _mm512_set1_pd(xyzm[4 * i + 2] + shift[2]), mi = _mm512_set1_pd(xyzm[4 * i + 3]);
         const __m512d fpi = _mm512_set1_pd(dFdrho[i]);
         const int* rowsOfI = tables.pairOffset + (MULTI ? p.type[i] * tables.numTypes : 0);
-        __m512d fx = zero, fy = zero, fz = zero, pairEnergy = zero;
+        double fx = 0, fy = 0, fz = 0, pairEnergy = 0;
         for (int from = segment.start; from < segment.end; from += Block) {
             const int* js = neighbors + from;
             const int count = std::min(Block, segment.end - from);
@@ -226,6 +251,8 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
             for (int k = 0; k < count; k += 8) {
                 __m512d dx, dy, dz, mj;
                 separations8(xyzm, js + k, xi, yi, zi, dx, dy, dz, mj, offset + k);
+                if (MINIMAGE)
+                    minimumImage8(p.box, dx, dy, dz);
                 const __m512d fpj = _mm512_i32gather_pd(_mm256_loadu_si256((const __m256i*) (js + k)), dFdrho, 8);
                 const __m512d r2 = squared8(dx, dy, dz);
                 const __m512d rinv = inverseRoot8(r2), r = distance8(r2, rinv);
@@ -237,7 +264,8 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
                 _mm512_store_pd(sz + k, dz);
                 // Masked pairs (beyond the cutoff, closer than rlo: the latter are done exactly)
                 // get r = +inf, which no test below passes.
-                const __mmask8 use = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(r2, rlo2, _CMP_NLT_UQ);
+                const __mmask8 use = _mm512_cmp_pd_mask(r2, cutoff2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(r2, rlo2, _CMP_NLT_UQ) &
+                                     ~padding8(js + k, p.dummy);
                 _mm512_store_pd(sr + k, _mm512_mask_mov_pd(_mm512_set1_pd(INFINITY), use, r));
                 _mm512_store_pd(srinv + k, rinv);
                 if (MULTI) {
@@ -272,43 +300,58 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
                 const __m512d dEdr = _mm512_fmadd_pd(densityTerm, invdr, dphidr);
                 const __mmask8 use = _mm512_cmp_pd_mask(r, _mm512_set1_pd(INFINITY), _CMP_LT_OQ) &
                                      _mm512_cmp_pd_mask(dEdr, dEdr, _CMP_ORD_Q);
-                pairEnergy = _mm512_mask_add_pd(pairEnergy, use, pairEnergy, phi);
+                _mm512_store_pd(phis + k, _mm512_maskz_mov_pd(use, phi));
                 const __mmask8 push = use & _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
                 const __m512d scale = _mm512_maskz_mov_pd(push, _mm512_mul_pd(_mm512_sub_pd(zero, dEdr), rinv));
                 const __m512d gx = _mm512_mul_pd(scale, _mm512_load_pd(sx + k)), gy = _mm512_mul_pd(scale, _mm512_load_pd(sy + k)),
                               gz = _mm512_mul_pd(scale, _mm512_load_pd(sz + k));
-                fx = _mm512_add_pd(fx, gx);
-                fy = _mm512_add_pd(fy, gy);
-                fz = _mm512_add_pd(fz, gz);
+                _mm512_store_pd(gxs + k, gx);
+                _mm512_store_pd(gys + k, gy);
+                _mm512_store_pd(gzs + k, gz);
                 subtract3x8(force, offset + k, gx, gy, gz);
             }
+            // Particle i's sums term by term in list order (CpuDensityPasses.h), not lane by lane.
+            for (int k = 0; k < count; k++) {
+                fx += gxs[k];
+                fy += gys[k];
+                fz += gzs[k];
+                pairEnergy += phis[k];
+            }
         }
-        energy += _mm512_reduce_add_pd(pairEnergy);
-        force[4 * i] += _mm512_reduce_add_pd(fx);
-        force[4 * i + 1] += _mm512_reduce_add_pd(fy);
-        force[4 * i + 2] += _mm512_reduce_add_pd(fz);
+        energy += pairEnergy;
+        force[4 * i] += fx;
+        force[4 * i + 1] += fy;
+        force[4 * i + 2] += fz;
     }
     return energy;
 }
 
 void densityPassAvx512(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                        const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
-    if (tables.numTypes == 1)
-        densityPassExplicit<false>(p, tables, segments, numSegments, neighbors, rho, scratch, near);
-    else
-        densityPassExplicit<true>(p, tables, segments, numSegments, neighbors, rho, scratch, near);
+    const bool multi = (tables.numTypes > 1), image = (p.box != NULL);
+    (multi ? (image ? densityPassExplicit<true, true> : densityPassExplicit<true, false>)
+           : (image ? densityPassExplicit<false, true> : densityPassExplicit<false, false>))(p, tables, segments, numSegments,
+                                                                                              neighbors, rho, scratch, near);
+}
+
+template <bool RPHI, bool MINIMAGE>
+double forcePassExplicitTypes(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
+                              const int* neighbors, const double* dFdrho, double* force) {
+    if (tables.numTypes > 1)
+        return forcePassExplicit<true, RPHI, MINIMAGE>(p, tables, segments, numSegments, neighbors, dFdrho, force);
+    return forcePassExplicit<false, RPHI, MINIMAGE>(p, tables, segments, numSegments, neighbors, dFdrho, force);
 }
 
 double forcePassAvx512(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                        const int* neighbors, const double* dFdrho, double* force, double* virial, double* scratch) {
     if (virial != NULL)
         return forcePassDispatch(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch);
-    const bool multi = (tables.numTypes > 1);
+    const bool image = (p.box != NULL);
     if (tables.pairTimesR)
-        return (multi ? forcePassExplicit<true, true> : forcePassExplicit<false, true>)(p, tables, segments, numSegments,
-                                                                                          neighbors, dFdrho, force);
-    return (multi ? forcePassExplicit<true, false> : forcePassExplicit<false, false>)(p, tables, segments, numSegments,
-                                                                                        neighbors, dFdrho, force);
+        return (image ? forcePassExplicitTypes<true, true> : forcePassExplicitTypes<true, false>)(p, tables, segments, numSegments,
+                                                                                                neighbors, dFdrho, force);
+    return (image ? forcePassExplicitTypes<false, true> : forcePassExplicitTypes<false, false>)(p, tables, segments, numSegments,
+                                                                                              neighbors, dFdrho, force);
 }
 
 // selectWithin with 8 candidates at a time (compress-store of the indices that pass).

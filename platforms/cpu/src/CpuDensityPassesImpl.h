@@ -6,9 +6,12 @@
  * Each segment's inner loop is written for the compiler to vectorise (`omp simd`, checked with
  * -fopt-info-vec: OPENMM_DENSITY_CPU_VECTOR_REPORT=ON): positions, weights and F' are gathered
  * by neighbour index from structure-of-arrays data, the table coefficients by interval index;
- * conditions are blends, not branches; what goes to the neighbours is written to contiguous
- * scratch arrays and scattered by a scalar loop after (a neighbour appears once per segment,
- * but AVX2 has no scatter).  Double precision throughout. */
+ * conditions are blends, not branches; what goes to the neighbours and to particle i is written
+ * to contiguous scratch arrays, and a scalar loop after scatters the one and sums the other
+ * term by term (a neighbour appears once per segment, but AVX2 has no scatter; and a sum in
+ * list order does not depend on which lane a pair fell in: CpuDensityPasses.h).  In a periodic
+ * box the canonical list's pairs take their minimum image in the loop (MINIMAGE), the others
+ * their segment's shift.  Double precision throughout. */
 
 #include "CpuDensityPasses.h"
 #include "CpuTableLookup.h"
@@ -25,25 +28,27 @@ namespace {
 // The pairs of a segment (its particle i seen at xi, yi, zi) that the tables do not cover:
 // within the cutoff and closer than rlo, or in an interval flagged for exact evaluation (NaN
 // in c1 of a density function).  Appended to near; called by pass 1 when it met any.
-template <bool MULTI>
+template <bool MULTI, bool MINIMAGE>
 void collectNearPairs(const Particles& p, const Tables& tables, const Segment& segment, double xi, double yi, double zi,
                       const int* neighbors, std::vector<NearPair>& near) {
     const int stride = (MULTI ? 12 : 8);
     const int* rowOffset = tables.pairOffset + (MULTI ? p.type[segment.i] * tables.numTypes : 0);
     for (int k = segment.start; k < segment.end; k++) {
         const int j = neighbors[k];
-        const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
+        double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
+        if (MINIMAGE)
+            minimumImage(p.box, dx, dy, dz);
         const double r2 = dx * dx + dy * dy + dz * dz;
         double t;
         const int interval = locate(std::sqrt(r2), tables.rlo, tables.invdr, tables.n, tables.n - 1, t);
         const int at = (MULTI ? rowOffset[p.type[j]] : tables.pairOffset[0]) + interval * stride;
         const bool flagged = std::isnan(tables.coefficients[at + 1]) || (MULTI && std::isnan(tables.coefficients[at + 5]));
-        if (r2 < tables.cutoff2 && (r2 < tables.rlo2 || flagged))
+        if (r2 < tables.cutoff2 && j != p.dummy && (r2 < tables.rlo2 || flagged))
             near.push_back(NearPair{segment.i, j, segment.shift});
     }
 }
 
-template <bool MULTI>
+template <bool MULTI, bool MINIMAGE>
 void densityPass(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                  const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
     const int stride = (MULTI ? 12 : 8);
@@ -53,9 +58,9 @@ void densityPass(const Particles& p, const Tables& tables, const Segment* segmen
     const double* __restrict m = p.m;
     const int* __restrict type = p.type;
     const double* __restrict table = tables.coefficients;
+    const double* __restrict box = p.box;
     const double cutoff2 = tables.cutoff2, rlo2 = tables.rlo2, rlo = tables.rlo, invdr = tables.invdr, top = tables.n;
-    const int last = tables.n - 1, single = tables.pairOffset[0];
-    double* __restrict toNeighbor = scratch;
+    const int last = tables.n - 1, single = tables.pairOffset[0], dummy = p.dummy;
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
         const int i = segment.i;
@@ -65,12 +70,15 @@ void densityPass(const Particles& p, const Tables& tables, const Segment* segmen
         const int* __restrict rowOffset = tables.pairOffset + (MULTI ? type[i] * tables.numTypes : 0);
         const int* __restrict js = neighbors + segment.start;
         const int count = segment.end - segment.start;
-        double sum = 0.0;
-        double nearCount = 0.0;  // (a double: GCC 12 does not vectorise mixed int/double reductions)
-#pragma omp simd reduction(+ : sum, nearCount)
+        double* __restrict toSelf = scratch;
+        double* __restrict toNeighbor = scratch + count;
+        double nearCount = 0.0;  // (a double: GCC 12 does not vectorise mixed int/double reductions; a sum of ones is exact)
+#pragma omp simd reduction(+ : nearCount)
         for (int k = 0; k < count; k++) {
             const int j = js[k];
-            const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            if (MINIMAGE)
+                minimumImage(box, dx, dy, dz);
             const double r2 = dx * dx + dy * dy + dz * dz;
             double t;
             const int interval = locate(std::sqrt(r2), rlo, invdr, top, last, t);
@@ -78,22 +86,26 @@ void densityPass(const Particles& p, const Tables& tables, const Segment* segmen
             // Evaluate unconditionally (the index is clamped), then mask: no branches.
             const double cij = cubic(table, at, t);
             const double cji = (MULTI ? cubic(table, at + 4, t) : cij);
-            const bool within = (r2 < cutoff2);
+            const bool within = (r2 < cutoff2) & (j != dummy);
             const bool exact = within & ((r2 < rlo2) | (cij != cij) | (cji != cji));
             const bool use = within & !exact;
-            sum += m[j] * (use ? cij : 0.0);
+            toSelf[k] = m[j] * (use ? cij : 0.0);
             toNeighbor[k] = mi * (use ? cji : 0.0);
             nearCount += (exact ? 1.0 : 0.0);
         }
-        rho[i] += sum;
-        for (int k = 0; k < count; k++)
+        // The sums, term by term in the list's order (see CpuDensityPasses.h).
+        double sum = 0.0;
+        for (int k = 0; k < count; k++) {
+            sum += toSelf[k];
             rho[js[k]] += toNeighbor[k];
+        }
+        rho[i] += sum;
         if (nearCount > 0.0)
-            collectNearPairs<MULTI>(p, tables, segment, xi, yi, zi, neighbors, near);
+            collectNearPairs<MULTI, MINIMAGE>(p, tables, segment, xi, yi, zi, neighbors, near);
     }
 }
 
-template <bool MULTI, bool VIRIAL, bool RPHI>
+template <bool MULTI, bool VIRIAL, bool RPHI, bool MINIMAGE>
 double forcePass(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                  const int* neighbors, const double* dFdrho, double* force, double* virial, double* scratch) {
     const int stride = (MULTI ? 12 : 8);
@@ -105,29 +117,31 @@ double forcePass(const Particles& p, const Tables& tables, const Segment* segmen
     const int* __restrict type = p.type;
     const double* __restrict fp = dFdrho;
     const double* __restrict table = tables.coefficients;
+    const double* __restrict box = p.box;
     const double cutoff2 = tables.cutoff2, rlo2 = tables.rlo2, rlo = tables.rlo, invdr = tables.invdr, top = tables.n;
-    const int last = tables.n - 1, single = tables.pairOffset[0];
+    const int last = tables.n - 1, single = tables.pairOffset[0], dummy = p.dummy;
     double energy = 0.0;
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
         const int i = segment.i;
         const int count = segment.end - segment.start;
-        // Scratch: forces on the neighbours (x, y, z), then 6 virial components, count each.
+        // Scratch: forces on the neighbours (x, y, z), phi, then 6 virial components, count each.
         double* __restrict sx = scratch;
         double* __restrict sy = sx + count;
         double* __restrict sz = sy + count;
-        double* __restrict w = sz + count;
+        double* __restrict e = sz + count;
+        double* __restrict w = e + count;
         const double* shift = p.shifts + 3 * segment.shift;
         const double xi = x[i] + shift[0], yi = y[i] + shift[1], zi = z[i] + shift[2];
         const double mi = m[i], fpi = fp[i];
         const int* __restrict rowOffset = tables.pairOffset + (MULTI ? type[i] * tables.numTypes : 0);
         const int* __restrict js = neighbors + segment.start;
-        double fxi = 0, fyi = 0, fzi = 0, pairEnergy = 0;
-        double wxx = 0, wyy = 0, wzz = 0, wxy = 0, wxz = 0, wyz = 0;
-#pragma omp simd reduction(+ : fxi, fyi, fzi, pairEnergy, wxx, wyy, wzz, wxy, wxz, wyz)
+#pragma omp simd
         for (int k = 0; k < count; k++) {
             const int j = js[k];
-            const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            if (MINIMAGE)
+                minimumImage(box, dx, dy, dz);
             const double r2 = dx * dx + dy * dy + dz * dz;
             const double r = std::sqrt(r2);
             double t;
@@ -145,59 +159,54 @@ double forcePass(const Particles& p, const Tables& tables, const Segment* segmen
             const double dphidr = (RPHI ? (tabulatedSlope - phi) * rinv : tabulatedSlope);
             dEdr = dEdr * invdr + dphidr;
             // Pairs beyond the cutoff, closer than rlo or in flagged intervals (NaN) add nothing
-            // here (pass 1 listed the last two for exact evaluation), nor coincident particles.
-            const bool use = (r2 < cutoff2) & !(r2 < rlo2) & (dEdr == dEdr);
-            pairEnergy += (use ? phi : 0.0);
+            // here (pass 1 listed the last two for exact evaluation), nor coincident particles,
+            // nor the padding particle.
+            const bool use = (r2 < cutoff2) & !(r2 < rlo2) & (dEdr == dEdr) & (j != dummy);
+            e[k] = (use ? phi : 0.0);
             const double unmasked = -dEdr * rinv;  // force on i: -dE/dr d / r
             const double scale = (use & (r > 0.0) ? unmasked : 0.0);
             const double fx = scale * dx, fy = scale * dy, fz = scale * dz;
-            fxi += fx;
-            fyi += fy;
-            fzi += fz;
             sx[k] = fx;
             sy[k] = fy;
             sz[k] = fz;
             if (VIRIAL) {
                 const double half = 0.5 * scale;
-                const double vxx = half * dx * dx, vyy = half * dy * dy, vzz = half * dz * dz;
-                const double vxy = half * dx * dy, vxz = half * dx * dz, vyz = half * dy * dz;
-                wxx += vxx;
-                wyy += vyy;
-                wzz += vzz;
-                wxy += vxy;
-                wxz += vxz;
-                wyz += vyz;
-                w[k] = vxx;
-                w[count + k] = vyy;
-                w[2 * count + k] = vzz;
-                w[3 * count + k] = vxy;
-                w[4 * count + k] = vxz;
-                w[5 * count + k] = vyz;
+                w[k] = half * dx * dx;
+                w[count + k] = half * dy * dy;
+                w[2 * count + k] = half * dz * dz;
+                w[3 * count + k] = half * dx * dy;
+                w[4 * count + k] = half * dx * dz;
+                w[5 * count + k] = half * dy * dz;
             }
         }
-        energy += pairEnergy;
-        force[4 * i] += fxi;
-        force[4 * i + 1] += fyi;
-        force[4 * i + 2] += fzi;
+        // The sums, term by term in the list's order (see CpuDensityPasses.h).
+        double fxi = 0, fyi = 0, fzi = 0, pairEnergy = 0;
         for (int k = 0; k < count; k++) {
+            fxi += sx[k];
+            fyi += sy[k];
+            fzi += sz[k];
+            pairEnergy += e[k];
             double* f = force + 4 * js[k];
             f[0] -= sx[k];
             f[1] -= sy[k];
             f[2] -= sz[k];
         }
+        energy += pairEnergy;
+        force[4 * i] += fxi;
+        force[4 * i + 1] += fyi;
+        force[4 * i + 2] += fzi;
         if (VIRIAL) {
-            double* vi = virial + 6 * i;
-            vi[0] += wxx;
-            vi[1] += wyy;
-            vi[2] += wzz;
-            vi[3] += wxy;
-            vi[4] += wxz;
-            vi[5] += wyz;
+            double wi[6] = {0, 0, 0, 0, 0, 0};
             for (int k = 0; k < count; k++) {
                 double* v = virial + 6 * js[k];
-                for (int c = 0; c < 6; c++)
+                for (int c = 0; c < 6; c++) {
+                    wi[c] += w[c * count + k];
                     v[c] += w[c * count + k];
+                }
             }
+            double* vi = virial + 6 * i;
+            for (int c = 0; c < 6; c++)
+                vi[c] += wi[c];
         }
     }
     return energy;
@@ -205,18 +214,25 @@ double forcePass(const Particles& p, const Tables& tables, const Segment* segmen
 
 void densityPassDispatch(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                          const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
-    if (tables.numTypes > 1)
-        densityPass<true>(p, tables, segments, numSegments, neighbors, rho, scratch, near);
-    else
-        densityPass<false>(p, tables, segments, numSegments, neighbors, rho, scratch, near);
+    const bool multi = (tables.numTypes > 1), image = (p.box != NULL);
+    (multi ? (image ? densityPass<true, true> : densityPass<true, false>) : (image ? densityPass<false, true> : densityPass<false, false>))(
+        p, tables, segments, numSegments, neighbors, rho, scratch, near);
+}
+
+template <bool MULTI, bool VIRIAL, bool RPHI>
+double forcePassImages(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
+                       const int* neighbors, const double* dFdrho, double* force, double* virial, double* scratch) {
+    if (p.box != NULL)
+        return forcePass<MULTI, VIRIAL, RPHI, true>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch);
+    return forcePass<MULTI, VIRIAL, RPHI, false>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch);
 }
 
 template <bool MULTI, bool VIRIAL>
 double forcePassModes(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
                       const int* neighbors, const double* dFdrho, double* force, double* virial, double* scratch) {
     if (tables.pairTimesR)
-        return forcePass<MULTI, VIRIAL, true>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch);
-    return forcePass<MULTI, VIRIAL, false>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch);
+        return forcePassImages<MULTI, VIRIAL, true>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch);
+    return forcePassImages<MULTI, VIRIAL, false>(p, tables, segments, numSegments, neighbors, dFdrho, force, virial, scratch);
 }
 
 double forcePassDispatch(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
