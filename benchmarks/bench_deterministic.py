@@ -10,7 +10,8 @@ from a checkpoint continues the original exactly.  OPENMM_DENSITY_CPU_DETERMINIS
 the fast list instead (sorted by cell, sums in that order).  This times both, side by side in
 one process and interleaved (round after round, so that a noisy machine affects both alike),
 for FCC copper (Cu_u3, 32000 atoms, 300 K) and Hoover's 2D drop (N = 2107), per instruction
-set, and prints microseconds per atom-step (the best of the rounds) and their ratio.
+set, and prints microseconds per atom-step (the best of the rounds; CPU time with one thread)
+and their ratio.
 """
 import argparse
 import os
@@ -33,9 +34,12 @@ def time_one(openmm, od, model, isa, deterministic, steps, threads):
     if meta["temperature"]:
         context.setVelocitiesToTemperature(meta["temperature"], 1)
     integrator.step(3)  # tables and the first list builds
-    start = time.perf_counter()
+    # One thread: the process's CPU time, which another load on the machine disturbs less than
+    # the wall clock; more threads: the wall clock.
+    clock = time.process_time if threads == 1 else time.perf_counter
+    start = clock()
     integrator.step(steps)
-    elapsed = time.perf_counter() - start
+    elapsed = clock() - start
     info = od.findCustomDensityForces(system)[0].getKernelDiagnostics(context)
     del context
     return elapsed / steps / meta["n"] * 1e6, info

@@ -25,6 +25,7 @@ struct CpuCalcCustomDensityForceKernel::ThreadData {
     vector<double> rho, virial, scratch, derivatives;
     AlignedDoubles force;  // x, y, z, (unused) per particle
     vector<NearPair> near;
+    PairsWithin within;  // the thread's listed pairs within the cutoff now (pass 1 writes them for pass 2)
     vector<double> rhoMin, rhoMax;  // per type, over the thread's particles
     double energy = 0;      // sum of F over the thread's particles
     double pairEnergy = 0;  // sum of phi over the thread's pairs
@@ -294,7 +295,7 @@ void CpuCalcCustomDensityForceKernel::refreshParticles() {
     for (ThreadData& data : threadData) {
         data.rho.resize(n + 1);
         data.force.resize(4 * (n + 1));
-        data.scratch.resize(10 * longest + 8);
+        data.scratch.resize(9 * longest + 8);
     }
     particlesChanged = false;
 }
@@ -551,11 +552,15 @@ void CpuCalcCustomDensityForceKernel::densityThread(int thread) {
     std::fill(data.rho.begin() + threadList.low, data.rho.begin() + threadList.high, 0.0);
     data.near.clear();
     if (useTables) {
-        if (useClusters)
+        if (useClusters) {
             clusters.densityPass(thread, currentTables, data.rho.data(), data.near);
+            // (Pass 2 with virials runs on the half list's pairs within the cutoff.)
+            passes.compact(currentParticles, currentTables.cutoff2, threadList.segments.data(), threadList.segments.size(),
+                           threadList.neighbors.data(), data.scratch.data(), data.within);
+        }
         else
             passes.density(currentParticles, currentTables, threadList.segments.data(), threadList.segments.size(),
-                           threadList.neighbors.data(), data.rho.data(), data.scratch.data(), data.near);
+                           threadList.neighbors.data(), data.rho.data(), data.scratch.data(), data.near, data.within);
         for (const NearPair& pair : data.near) {
             double dx, dy, dz;
             nearSeparation(pair, dx, dy, dz);
@@ -656,8 +661,9 @@ void CpuCalcCustomDensityForceKernel::forceThread(int thread, bool virial) {
     if (useTables && useClusters && !virial)
         data.pairEnergy = clusters.forcePass(thread, currentTables, data.force.data());
     else if (useTables)
-        data.pairEnergy = passes.force(currentParticles, currentTables, threadList.segments.data(), threadList.segments.size(),
-                                       threadList.neighbors.data(), dFdrho.data(), data.force.data(),
+        // (On the pairs within the cutoff that pass 1 found: the same positions.)
+        data.pairEnergy = passes.force(currentParticles, currentTables, data.within.segments.data(), data.within.segments.size(),
+                                       data.within.neighbors.data(), dFdrho.data(), data.force.data(),
                                        virial ? data.virial.data() : NULL, data.scratch.data());
     if (useTables) {
         for (const NearPair& pair : data.near) {

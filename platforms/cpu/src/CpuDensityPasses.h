@@ -165,20 +165,31 @@ struct NearPair {
 };
 
 /**
+ * The listed pairs within the cutoff now, segment by segment in the list's order, each segment
+ * padded to a multiple of the vector width with the dummy.  neighbors is grown as needed and
+ * never cleared (entries past the last segment are unspecified).
+ */
+struct PairsWithin {
+    std::vector<Segment> segments;
+    std::vector<int> neighbors;
+};
+
+/**
  * Pass 1 over a thread's segments: for every listed pair with rlo <= r < rc add m_j f_ij(r) to
  * rho[i] and m_i f_ji(r) to rho[j].  Pairs with r < rlo (within the cutoff) are appended to near
- * for exact evaluation.  scratch holds at least 10 * (longest segment) doubles.
+ * for exact evaluation.  On the way it writes the pairs within the cutoff to within, for pass 2.
+ * scratch holds at least 9 * (longest segment) doubles.
  *
- * Every sum is formed in the order of the segments and of their entries, one term after the
- * other (the vector loops compute the terms; scalar loops add them up): a pair beyond the
- * cutoff, or a padding entry, adds an exact zero, so the sums do not depend on which of them
- * the list holds, nor on where in a vector a pair falls.  With the canonical list (System
- * order, neighbours sorted, each pair's image from its positions) the same positions therefore
- * give the same bits, whenever and from wherever the list was built.
+ * Sums and lanes: rho_i is summed over the pairs within the cutoff in list order, vector lane
+ * by lane as if those pairs alone were listed, and pass 2 runs on within: so the lane a pair
+ * falls in, and with it the order of every vector sum, is the pair's rank among the pairs
+ * within the cutoff, not its place in the list.  With the canonical list (System order,
+ * neighbours sorted, each pair's image from its positions) the same positions therefore give
+ * the same bits, whenever and from wherever the list was built.
  */
 typedef void (*DensityPassFunction)(const Particles& particles, const Tables& tables, const Segment* segments,
                                     int numSegments, const int* neighbors, double* rho, double* scratch,
-                                    std::vector<NearPair>& near);
+                                    std::vector<NearPair>& near, PairsWithin& within);
 /**
  * Pass 2 over the same pairs: with dFdrho = F'(rho) of every particle, add the pair forces to
  * force (x, y, z and an unused fourth entry per particle) and, if virial is not NULL, each pair's virial r_ij (x) F_ij,
@@ -197,12 +208,21 @@ typedef double (*ForcePassFunction)(const Particles& particles, const Tables& ta
 typedef int (*SelectFunction)(const double* x, const double* y, const double* z, int from, int to, double xi, double yi,
                               double zi, double radius2, int exclude, int* out);
 
+/**
+ * The pairs within the cutoff (r^2 < cutoff2, the padding particle left out) without pass 1,
+ * as pass 1 writes them (for pass 2 with virials when pass 1 ran on the cluster pairs).
+ * scratch holds at least the longest segment's length of doubles.
+ */
+typedef void (*CompactFunction)(const Particles& particles, double cutoff2, const Segment* segments, int numSegments,
+                                const int* neighbors, double* scratch, PairsWithin& within);
+
 struct PassFunctions {
     DensityPassFunction density;
     ForcePassFunction force;
     const char* name;
     int width;  // doubles per vector: segments must be padded to a multiple of it
     SelectFunction select;
+    CompactFunction compact;
 };
 
 PassFunctions passFunctionsGeneric();

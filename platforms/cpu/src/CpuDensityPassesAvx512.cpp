@@ -151,12 +151,14 @@ const int Block = 64;
 // (f_ab, f_ba, phi_ab) from the tables of each lane's type pair.
 template <bool MULTI, bool MINIMAGE>
 void densityPassExplicit(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
-                         const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
+                         const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near, PairsWithin& inCutoff) {
     const double* xyzm = p.xyzm;
     const double* table = tables.coefficients + (MULTI ? 0 : tables.pairOffset[0]);
     const __m512d cutoff2 = _mm512_set1_pd(tables.cutoff2), rlo2 = _mm512_set1_pd(tables.rlo2);
     alignas(64) int offset[8], rowOffset[Block], base[8];
-    alignas(64) double st[Block], sr2[Block], sm[Block], sself[Block];
+    alignas(64) double st[Block], sr2[Block], sm[Block];
+    reserveWithin(segments, numSegments, 8, inCutoff);
+    int used = 0;
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
         const int i = segment.i;
@@ -166,7 +168,11 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
         const int* rowsOfI = tables.pairOffset + (MULTI ? p.type[i] * tables.numTypes : 0);
         const int* js = neighbors + segment.start;
         const int count = segment.end - segment.start;
-        double sum = 0.0;
+        // The terms of rho_i of the pairs within the cutoff, in list order (scratch), and
+        // those pairs (within, for pass 2): compress-stored, so that a term's place is its rank.
+        double* selfTerms = scratch;
+        int* out = inCutoff.neighbors.data() + used;
+        int kept = 0;
         int nearCount = 0;
         for (int from = 0; from < count; from += Block) {
             const int size = std::min(Block, count - from);
@@ -200,18 +206,23 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
                                                  _mm512_cmp_pd_mask(fji, fji, _CMP_UNORD_Q));
                 const __m512d used = _mm512_maskz_mov_pd(within & ~exact, f);
                 const __m512d usedji = (MULTI ? _mm512_maskz_mov_pd(within & ~exact, fji) : used);
-                _mm512_store_pd(sself + k, _mm512_mul_pd(_mm512_load_pd(sm + k), used));
+                _mm512_mask_compressstoreu_pd(selfTerms + kept, within, _mm512_mul_pd(_mm512_load_pd(sm + k), used));
+                _mm256_mask_compressstoreu_epi32(out + kept, within, _mm256_loadu_si256((const __m256i*) (js + from + k)));
+                kept += __builtin_popcount(within);
                 // The neighbours of one segment are distinct (the padding repeats the dummy, but
                 // adds 0 to it), so a gather and a scatter do the eight updates at once.
                 const __m256i jv = _mm256_loadu_si256((const __m256i*) (js + from + k));
                 _mm512_i32scatter_pd(rho, jv, _mm512_fmadd_pd(mi, usedji, _mm512_i32gather_pd(jv, rho, 8)), 8);
                 nearCount += __builtin_popcount(exact);
             }
-            // rho_i term by term in list order (CpuDensityPasses.h), not lane by lane.
-            for (int k = 0; k < size; k++)
-                sum += sself[k];
         }
-        rho[i] += sum;
+        __m512d sum = _mm512_setzero_pd();
+        for (int k = 0; k < kept; k += 8) {
+            const __mmask8 lanes = (kept - k >= 8 ? 0xFF : (__mmask8) ((1u << (kept - k)) - 1));
+            sum = _mm512_add_pd(sum, _mm512_maskz_loadu_pd(lanes, selfTerms + k));
+        }
+        rho[i] += _mm512_reduce_add_pd(sum);
+        closeWithin(segment, kept, 8, p.dummy, used, inCutoff);
         if (nearCount > 0)
             collectNearPairs<MULTI, MINIMAGE>(p, tables, segment, p.x[i] + shift[0], p.y[i] + shift[1], p.z[i] + shift[2], neighbors, near);
     }
@@ -233,7 +244,6 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
     const __m512d pairEnd = _mm512_set1_pd(tables.pairEnd);
     alignas(64) int offset[Block], rowOffset[Block], base[8];
     alignas(64) double sx[Block], sy[Block], sz[Block], sr[Block], srinv[Block], st[Block], sw[Block], swji[Block];
-    alignas(64) double gxs[Block], gys[Block], gzs[Block], phis[Block];
     double energy = 0.0;
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
@@ -243,7 +253,7 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
                       zi = _mm512_set1_pd(xyzm[4 * i + 2] + shift[2]), mi = _mm512_set1_pd(xyzm[4 * i + 3]);
         const __m512d fpi = _mm512_set1_pd(dFdrho[i]);
         const int* rowsOfI = tables.pairOffset + (MULTI ? p.type[i] * tables.numTypes : 0);
-        double fx = 0, fy = 0, fz = 0, pairEnergy = 0;
+        __m512d fx = zero, fy = zero, fz = zero, pairEnergy = zero;
         for (int from = segment.start; from < segment.end; from += Block) {
             const int* js = neighbors + from;
             const int count = std::min(Block, segment.end - from);
@@ -300,38 +310,31 @@ double forcePassExplicit(const Particles& p, const Tables& tables, const Segment
                 const __m512d dEdr = _mm512_fmadd_pd(densityTerm, invdr, dphidr);
                 const __mmask8 use = _mm512_cmp_pd_mask(r, _mm512_set1_pd(INFINITY), _CMP_LT_OQ) &
                                      _mm512_cmp_pd_mask(dEdr, dEdr, _CMP_ORD_Q);
-                _mm512_store_pd(phis + k, _mm512_maskz_mov_pd(use, phi));
+                pairEnergy = _mm512_mask_add_pd(pairEnergy, use, pairEnergy, phi);
                 const __mmask8 push = use & _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
                 const __m512d scale = _mm512_maskz_mov_pd(push, _mm512_mul_pd(_mm512_sub_pd(zero, dEdr), rinv));
                 const __m512d gx = _mm512_mul_pd(scale, _mm512_load_pd(sx + k)), gy = _mm512_mul_pd(scale, _mm512_load_pd(sy + k)),
                               gz = _mm512_mul_pd(scale, _mm512_load_pd(sz + k));
-                _mm512_store_pd(gxs + k, gx);
-                _mm512_store_pd(gys + k, gy);
-                _mm512_store_pd(gzs + k, gz);
+                fx = _mm512_add_pd(fx, gx);
+                fy = _mm512_add_pd(fy, gy);
+                fz = _mm512_add_pd(fz, gz);
                 subtract3x8(force, offset + k, gx, gy, gz);
             }
-            // Particle i's sums term by term in list order (CpuDensityPasses.h), not lane by lane.
-            for (int k = 0; k < count; k++) {
-                fx += gxs[k];
-                fy += gys[k];
-                fz += gzs[k];
-                pairEnergy += phis[k];
-            }
         }
-        energy += pairEnergy;
-        force[4 * i] += fx;
-        force[4 * i + 1] += fy;
-        force[4 * i + 2] += fz;
+        energy += _mm512_reduce_add_pd(pairEnergy);
+        force[4 * i] += _mm512_reduce_add_pd(fx);
+        force[4 * i + 1] += _mm512_reduce_add_pd(fy);
+        force[4 * i + 2] += _mm512_reduce_add_pd(fz);
     }
     return energy;
 }
 
 void densityPassAvx512(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
-                       const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
+                       const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near, PairsWithin& inCutoff) {
     const bool multi = (tables.numTypes > 1), image = (p.box != NULL);
     (multi ? (image ? densityPassExplicit<true, true> : densityPassExplicit<true, false>)
            : (image ? densityPassExplicit<false, true> : densityPassExplicit<false, false>))(p, tables, segments, numSegments,
-                                                                                              neighbors, rho, scratch, near);
+                                                                                              neighbors, rho, scratch, near, inCutoff);
 }
 
 template <bool RPHI, bool MINIMAGE>
@@ -379,7 +382,7 @@ int selectWithin8(const double* x, const double* y, const double* z, int from, i
 } // namespace
 
 PassFunctions passFunctionsAvx512() {
-    return PassFunctions{densityPassAvx512, forcePassAvx512, "avx512", 8, selectWithin8};
+    return PassFunctions{densityPassAvx512, forcePassAvx512, "avx512", 8, selectWithin8, compactDispatch};
 }
 
 } // namespace CpuDensity

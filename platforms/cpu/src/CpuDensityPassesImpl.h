@@ -6,12 +6,13 @@
  * Each segment's inner loop is written for the compiler to vectorise (`omp simd`, checked with
  * -fopt-info-vec: OPENMM_DENSITY_CPU_VECTOR_REPORT=ON): positions, weights and F' are gathered
  * by neighbour index from structure-of-arrays data, the table coefficients by interval index;
- * conditions are blends, not branches; what goes to the neighbours and to particle i is written
- * to contiguous scratch arrays, and a scalar loop after scatters the one and sums the other
- * term by term (a neighbour appears once per segment, but AVX2 has no scatter; and a sum in
- * list order does not depend on which lane a pair fell in: CpuDensityPasses.h).  In a periodic
- * box the canonical list's pairs take their minimum image in the loop (MINIMAGE), the others
- * their segment's shift.  Double precision throughout. */
+ * conditions are blends, not branches; what goes to the neighbours is written to contiguous
+ * scratch arrays and scattered by a scalar loop after (a neighbour appears once per segment,
+ * but AVX2 has no scatter).  Pass 1 sums rho_i over the pairs within the cutoff moved to the
+ * front, and writes those pairs for pass 2: so a pair's lane, and with it the order of the
+ * vector sums, is its rank among the pairs within the cutoff (CpuDensityPasses.h).  In a
+ * periodic box the canonical list's pairs take their minimum image in the loop (MINIMAGE), the
+ * others their segment's shift.  Double precision throughout. */
 
 #include "CpuDensityPasses.h"
 #include "CpuTableLookup.h"
@@ -48,9 +49,31 @@ void collectNearPairs(const Particles& p, const Tables& tables, const Segment& s
     }
 }
 
+// Room in inCutoff.neighbors for every listed pair and each segment's padding.
+inline void reserveWithin(const Segment* segments, int numSegments, int width, PairsWithin& inCutoff) {
+    inCutoff.segments.clear();
+    size_t capacity = 0;
+    for (int s = 0; s < numSegments; s++)
+        capacity += segments[s].end - segments[s].start + width;
+    if (inCutoff.neighbors.size() < capacity)
+        inCutoff.neighbors.resize(capacity);  // (grown, never cleared: no zeroing per evaluation)
+}
+
+// Close a segment of within holding kept pairs from used on: pad it to the vector width.
+inline void closeWithin(const Segment& segment, int kept, int width, int dummy, int& used, PairsWithin& inCutoff) {
+    if (kept == 0)
+        return;
+    const int padded = (kept + width - 1) / width * width;
+    int* out = inCutoff.neighbors.data() + used;
+    for (int k = kept; k < padded; k++)
+        out[k] = dummy;
+    inCutoff.segments.push_back(Segment{segment.i, segment.shift, used, used + padded});
+    used += padded;
+}
+
 template <bool MULTI, bool MINIMAGE>
 void densityPass(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
-                 const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
+                 const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near, PairsWithin& inCutoff) {
     const int stride = (MULTI ? 12 : 8);
     const double* __restrict x = p.x;
     const double* __restrict y = p.y;
@@ -61,6 +84,8 @@ void densityPass(const Particles& p, const Tables& tables, const Segment* segmen
     const double* __restrict box = p.box;
     const double cutoff2 = tables.cutoff2, rlo2 = tables.rlo2, rlo = tables.rlo, invdr = tables.invdr, top = tables.n;
     const int last = tables.n - 1, single = tables.pairOffset[0], dummy = p.dummy;
+    reserveWithin(segments, numSegments, CPU_DENSITY_VARIANT_WIDTH, inCutoff);
+    int used = 0;
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
         const int i = segment.i;
@@ -70,9 +95,10 @@ void densityPass(const Particles& p, const Tables& tables, const Segment* segmen
         const int* __restrict rowOffset = tables.pairOffset + (MULTI ? type[i] * tables.numTypes : 0);
         const int* __restrict js = neighbors + segment.start;
         const int count = segment.end - segment.start;
-        double* __restrict toSelf = scratch;
-        double* __restrict toNeighbor = scratch + count;
-        double nearCount = 0.0;  // (a double: GCC 12 does not vectorise mixed int/double reductions; a sum of ones is exact)
+        double* __restrict toNeighbor = scratch;
+        double* __restrict toSelf = scratch + count;
+        double* __restrict keep = scratch + 2 * count;
+        double nearCount = 0.0;  // (a double: GCC 12 does not vectorise mixed int/double reductions)
 #pragma omp simd reduction(+ : nearCount)
         for (int k = 0; k < count; k++) {
             const int j = js[k];
@@ -91,15 +117,25 @@ void densityPass(const Particles& p, const Tables& tables, const Segment* segmen
             const bool use = within & !exact;
             toSelf[k] = m[j] * (use ? cij : 0.0);
             toNeighbor[k] = mi * (use ? cji : 0.0);
+            keep[k] = (within ? 1.0 : 0.0);
             nearCount += (exact ? 1.0 : 0.0);
         }
-        // The sums, term by term in the list's order (see CpuDensityPasses.h).
-        double sum = 0.0;
+        // Scatter to the neighbours; the pairs within the cutoff (and their terms of rho_i)
+        // moved to the front, for pass 2 and for the sum below.
+        int* __restrict out = inCutoff.neighbors.data() + used;
+        int kept = 0;
         for (int k = 0; k < count; k++) {
-            sum += toSelf[k];
             rho[js[k]] += toNeighbor[k];
+            out[kept] = js[k];
+            toSelf[kept] = toSelf[k];
+            kept += (keep[k] != 0.0 ? 1 : 0);
         }
+        double sum = 0.0;
+#pragma omp simd reduction(+ : sum)
+        for (int k = 0; k < kept; k++)
+            sum += toSelf[k];
         rho[i] += sum;
+        closeWithin(segment, kept, CPU_DENSITY_VARIANT_WIDTH, dummy, used, inCutoff);
         if (nearCount > 0.0)
             collectNearPairs<MULTI, MINIMAGE>(p, tables, segment, xi, yi, zi, neighbors, near);
     }
@@ -125,18 +161,19 @@ double forcePass(const Particles& p, const Tables& tables, const Segment* segmen
         const Segment& segment = segments[s];
         const int i = segment.i;
         const int count = segment.end - segment.start;
-        // Scratch: forces on the neighbours (x, y, z), phi, then 6 virial components, count each.
+        // Scratch: forces on the neighbours (x, y, z), then 6 virial components, count each.
         double* __restrict sx = scratch;
         double* __restrict sy = sx + count;
         double* __restrict sz = sy + count;
-        double* __restrict e = sz + count;
-        double* __restrict w = e + count;
+        double* __restrict w = sz + count;
         const double* shift = p.shifts + 3 * segment.shift;
         const double xi = x[i] + shift[0], yi = y[i] + shift[1], zi = z[i] + shift[2];
         const double mi = m[i], fpi = fp[i];
         const int* __restrict rowOffset = tables.pairOffset + (MULTI ? type[i] * tables.numTypes : 0);
         const int* __restrict js = neighbors + segment.start;
-#pragma omp simd
+        double fxi = 0, fyi = 0, fzi = 0, pairEnergy = 0;
+        double wxx = 0, wyy = 0, wzz = 0, wxy = 0, wxz = 0, wyz = 0;
+#pragma omp simd reduction(+ : fxi, fyi, fzi, pairEnergy, wxx, wyy, wzz, wxy, wxz, wyz)
         for (int k = 0; k < count; k++) {
             const int j = js[k];
             double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
@@ -162,61 +199,67 @@ double forcePass(const Particles& p, const Tables& tables, const Segment* segmen
             // here (pass 1 listed the last two for exact evaluation), nor coincident particles,
             // nor the padding particle.
             const bool use = (r2 < cutoff2) & !(r2 < rlo2) & (dEdr == dEdr) & (j != dummy);
-            e[k] = (use ? phi : 0.0);
+            pairEnergy += (use ? phi : 0.0);
             const double unmasked = -dEdr * rinv;  // force on i: -dE/dr d / r
             const double scale = (use & (r > 0.0) ? unmasked : 0.0);
             const double fx = scale * dx, fy = scale * dy, fz = scale * dz;
+            fxi += fx;
+            fyi += fy;
+            fzi += fz;
             sx[k] = fx;
             sy[k] = fy;
             sz[k] = fz;
             if (VIRIAL) {
                 const double half = 0.5 * scale;
-                w[k] = half * dx * dx;
-                w[count + k] = half * dy * dy;
-                w[2 * count + k] = half * dz * dz;
-                w[3 * count + k] = half * dx * dy;
-                w[4 * count + k] = half * dx * dz;
-                w[5 * count + k] = half * dy * dz;
+                const double vxx = half * dx * dx, vyy = half * dy * dy, vzz = half * dz * dz;
+                const double vxy = half * dx * dy, vxz = half * dx * dz, vyz = half * dy * dz;
+                wxx += vxx;
+                wyy += vyy;
+                wzz += vzz;
+                wxy += vxy;
+                wxz += vxz;
+                wyz += vyz;
+                w[k] = vxx;
+                w[count + k] = vyy;
+                w[2 * count + k] = vzz;
+                w[3 * count + k] = vxy;
+                w[4 * count + k] = vxz;
+                w[5 * count + k] = vyz;
             }
-        }
-        // The sums, term by term in the list's order (see CpuDensityPasses.h).
-        double fxi = 0, fyi = 0, fzi = 0, pairEnergy = 0;
-        for (int k = 0; k < count; k++) {
-            fxi += sx[k];
-            fyi += sy[k];
-            fzi += sz[k];
-            pairEnergy += e[k];
-            double* f = force + 4 * js[k];
-            f[0] -= sx[k];
-            f[1] -= sy[k];
-            f[2] -= sz[k];
         }
         energy += pairEnergy;
         force[4 * i] += fxi;
         force[4 * i + 1] += fyi;
         force[4 * i + 2] += fzi;
+        for (int k = 0; k < count; k++) {
+            double* f = force + 4 * js[k];
+            f[0] -= sx[k];
+            f[1] -= sy[k];
+            f[2] -= sz[k];
+        }
         if (VIRIAL) {
-            double wi[6] = {0, 0, 0, 0, 0, 0};
+            double* vi = virial + 6 * i;
+            vi[0] += wxx;
+            vi[1] += wyy;
+            vi[2] += wzz;
+            vi[3] += wxy;
+            vi[4] += wxz;
+            vi[5] += wyz;
             for (int k = 0; k < count; k++) {
                 double* v = virial + 6 * js[k];
-                for (int c = 0; c < 6; c++) {
-                    wi[c] += w[c * count + k];
+                for (int c = 0; c < 6; c++)
                     v[c] += w[c * count + k];
-                }
             }
-            double* vi = virial + 6 * i;
-            for (int c = 0; c < 6; c++)
-                vi[c] += wi[c];
         }
     }
     return energy;
 }
 
 void densityPassDispatch(const Particles& p, const Tables& tables, const Segment* segments, int numSegments,
-                         const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near) {
+                         const int* neighbors, double* rho, double* scratch, std::vector<NearPair>& near, PairsWithin& inCutoff) {
     const bool multi = (tables.numTypes > 1), image = (p.box != NULL);
     (multi ? (image ? densityPass<true, true> : densityPass<true, false>) : (image ? densityPass<false, true> : densityPass<false, false>))(
-        p, tables, segments, numSegments, neighbors, rho, scratch, near);
+        p, tables, segments, numSegments, neighbors, rho, scratch, near, inCutoff);
 }
 
 template <bool MULTI, bool VIRIAL, bool RPHI>
@@ -255,11 +298,52 @@ int selectWithin(const double* x, const double* y, const double* z, int from, in
     return count;
 }
 
+template <bool MINIMAGE>
+void compactPairs(const Particles& p, double cutoff2, const Segment* segments, int numSegments, const int* neighbors,
+                  double* scratch, PairsWithin& inCutoff) {
+    const double* __restrict x = p.x;
+    const double* __restrict y = p.y;
+    const double* __restrict z = p.z;
+    const double* __restrict box = p.box;
+    const int dummy = p.dummy;
+    double* __restrict keep = scratch;
+    reserveWithin(segments, numSegments, CPU_DENSITY_VARIANT_WIDTH, inCutoff);
+    int used = 0;
+    for (int s = 0; s < numSegments; s++) {
+        const Segment& segment = segments[s];
+        const int i = segment.i;
+        const double* shift = p.shifts + 3 * segment.shift;
+        const double xi = x[i] + shift[0], yi = y[i] + shift[1], zi = z[i] + shift[2];
+        const int* __restrict js = neighbors + segment.start;
+        const int count = segment.end - segment.start;
+#pragma omp simd
+        for (int k = 0; k < count; k++) {
+            const int j = js[k];
+            double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+            if (MINIMAGE)
+                minimumImage(box, dx, dy, dz);
+            keep[k] = ((dx * dx + dy * dy + dz * dz < cutoff2) & (j != dummy) ? 1.0 : 0.0);
+        }
+        int* out = inCutoff.neighbors.data() + used;
+        int kept = 0;
+        for (int k = 0; k < count; k++) {
+            out[kept] = js[k];
+            kept += (keep[k] != 0.0 ? 1 : 0);
+        }
+        closeWithin(segment, kept, CPU_DENSITY_VARIANT_WIDTH, dummy, used, inCutoff);
+    }
+}
+
+void compactDispatch(const Particles& p, double cutoff2, const Segment* segments, int numSegments, const int* neighbors,
+                     double* scratch, PairsWithin& inCutoff) {
+    (p.box != NULL ? compactPairs<true> : compactPairs<false>)(p, cutoff2, segments, numSegments, neighbors, scratch, inCutoff);
+}
+
 } // namespace
 
 PassFunctions CPU_DENSITY_VARIANT() {
     return PassFunctions{densityPassDispatch, forcePassDispatch, CPU_DENSITY_VARIANT_NAME, CPU_DENSITY_VARIANT_WIDTH,
-                         selectWithin};
+                         selectWithin, compactDispatch};
 }
 
 } // namespace CpuDensity
