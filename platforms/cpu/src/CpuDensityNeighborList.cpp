@@ -81,6 +81,20 @@ void CpuDensityNeighborList::sortIntoCells(const vector<Vec3>& positions, const 
     }
 }
 
+bool CpuDensityNeighborList::neighborCell(int cx, int cy, int cz, int ox, int oy, int oz, bool periodic, int& rank,
+                                          int& shift) const {
+    int c[3] = {cx + ox, cy + oy, cz + oz}, m[3] = {0, 0, 0};
+    for (int k = 0; k < 3; k++) {
+        m[k] = (c[k] < 0 ? -1 : (c[k] >= cells[k] ? 1 : 0));
+        c[k] -= m[k] * cells[k];
+        if (m[k] != 0 && !periodic)
+            return false;
+    }
+    rank = cellRank[(c[2] * cells[1] + c[1]) * cells[0] + c[0]];
+    shift = shiftIndex(m[0], m[1], m[2]);
+    return true;
+}
+
 void CpuDensityNeighborList::buildThread(int thread, const Vec3* box, double radius, bool allPairs, const PassFunctions& passes) {
     const int padding = passes.width;
     ThreadList& list = lists[thread];
@@ -116,22 +130,11 @@ void CpuDensityNeighborList::buildThread(int thread, const Vec3* box, double rad
             int capacity[27] = {0};
             int cx = cell % cells[0], cy = (cell / cells[0]) % cells[1], cz = cell / (cells[0] * cells[1]);
             for (int o = -1; o < 13; o++) {
-                int c[3] = {cx, cy, cz}, m[3] = {0, 0, 0};
-                if (o >= 0) {
-                    c[0] += forwardOffsets[o].x;
-                    c[1] += forwardOffsets[o].y;
-                    c[2] += forwardOffsets[o].z;
-                    bool inside = true;
-                    for (int k = 0; k < 3; k++) {
-                        m[k] = (c[k] < 0 ? -1 : (c[k] >= cells[k] ? 1 : 0));
-                        c[k] -= m[k] * cells[k];
-                        inside &= (m[k] == 0);
-                    }
-                    if (!periodic && !inside)
-                        continue;
-                }
-                int other = cellRank[(c[2] * cells[1] + c[1]) * cells[0] + c[0]];
-                Range range{cellStart[other], cellStart[other + 1], shiftIndex(m[0], m[1], m[2])};
+                int other = cellRank[cell], shift = NoShift;
+                if (o >= 0 && !neighborCell(cx, cy, cz, forwardOffsets[o].x, forwardOffsets[o].y, forwardOffsets[o].z, periodic,
+                                            other, shift))
+                    continue;
+                Range range{cellStart[other], cellStart[other + 1], shift};
                 if (range.to <= range.from)
                     continue;
                 ranges[numRanges++] = range;
@@ -235,20 +238,13 @@ void CpuDensityNeighborList::buildCanonicalThread(int thread, const Vec3* box, d
         for (int oz = -1; oz <= 1; oz++)
             for (int oy = -1; oy <= 1; oy++)
                 for (int ox = -1; ox <= 1; ox++) {
-                    int c[3] = {cx + ox, cy + oy, cz + oz}, m[3] = {0, 0, 0};
-                    bool inside = true;
-                    for (int d = 0; d < 3; d++) {
-                        m[d] = (c[d] < 0 ? -1 : (c[d] >= cells[d] ? 1 : 0));
-                        c[d] -= m[d] * cells[d];
-                        inside &= (m[d] == 0);
-                    }
-                    if (!periodic && !inside)
+                    int other, shift;
+                    if (!neighborCell(cx, cy, cz, ox, oy, oz, periodic, other, shift))
                         continue;
-                    const int other = cellRank[(c[2] * cells[1] + c[1]) * cells[0] + c[0]];
                     const int from = cellStart[other], to = cellStart[other + 1];
                     if (to <= from)
                         continue;
-                    const double* sh = shifts + 3 * shiftIndex(m[0], m[1], m[2]);
+                    const double* sh = shifts + 3 * shift;
                     const int count = passes.select(searchX.data(), searchY.data(), searchZ.data(), from, to, searchX[k] + sh[0],
                                                     searchY[k] + sh[1], searchZ[k] + sh[2], radius2, k, candidates.data());
                     for (int q = 0; q < count; q++) {

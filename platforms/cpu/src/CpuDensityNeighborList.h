@@ -110,6 +110,9 @@ private:
     void buildThread(int thread, const OpenMM::Vec3* box, double radius, bool allPairs, const CpuDensity::PassFunctions& passes);
     void buildCanonicalThread(int thread, const OpenMM::Vec3* box, double radius, const CpuDensity::PassFunctions& passes);
     void allPairRows(int thread, ThreadList& list) const;
+    /** The cell at offset (ox, oy, oz) from cell (cx, cy, cz): its rank (Morton order) and the
+     * image shift that brings it next to the first; false beyond a non-periodic grid. */
+    bool neighborCell(int cx, int cy, int cz, int ox, int oy, int oz, bool periodic, int& rank, int& shift) const;
     void useSystemOrder();
     int numThreads = 1;
     bool built = false, canonical = false;
