@@ -9,12 +9,74 @@
 #include "openmm/common/ComputeArray.h"
 #include "openmm/common/ComputeContext.h"
 #include "openmm/common/ComputeKernel.h"
+#include "openmm/common/ComputeProgram.h"
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace DensityPlugin {
+
+/**
+ * A device kernel and its argument list, built in the device function's order by add().  The
+ * arguments that are set again per evaluation are added under a role (add(role, value), or
+ * mark(role) before the first of a group such as the five box vectors) and set by that role:
+ * the index is the one the list had when the argument was added, so inserting or removing an
+ * argument cannot leave a later set() on the wrong argument.  Setting a role that was never
+ * added throws.
+ */
+class DensityKernelArguments {
+public:
+    enum Role {
+        StoreReference,  ///< findBlockBounds: keep these positions as the reference
+        NumCandidates,   ///< findBlockPairs: the candidate list's length
+        MaxBlockPairs,   ///< every pass: the block-pair list's capacity
+        Box,             ///< the first of the five box arguments (DENSITY_BOX_ARGS)
+        NumRoles
+    };
+    DensityKernelArguments() : numArgs(0) {
+        for (int& i : index)
+            i = -1;
+    }
+    void create(OpenMM::ComputeProgram& program, const std::string& name) {
+        kernel = program->createKernel(name);
+        numArgs = 0;
+        for (int& i : index)
+            i = -1;
+    }
+    template <class T>
+    typename std::enable_if<std::is_trivially_copyable<T>::value>::type add(const T& value) {
+        kernel->addArg(value);
+        numArgs++;
+    }
+    void add(OpenMM::ArrayInterface& value) {
+        kernel->addArg(value);
+        numArgs++;
+    }
+    /** The next argument added has this role. */
+    void mark(Role role) {
+        index[role] = numArgs;
+    }
+    template <class T>
+    void add(Role role, const T& value) {
+        mark(role);
+        add(value);
+    }
+    /** The index of the (first) argument added with this role. */
+    int indexOf(Role role) const;
+    template <class T>
+    void set(Role role, const T& value, int offset = 0) {
+        kernel->setArg(indexOf(role) + offset, value);
+    }
+    void execute(int threads, int blockSize = -1) {
+        kernel->execute(threads, blockSize);
+    }
+private:
+    OpenMM::ComputeKernel kernel;
+    int numArgs;
+    int index[NumRoles];
+};
 
 /**
  * Evaluates a CustomDensityForce on a GPU (or any device of OpenMM's common compute API).
@@ -73,10 +135,10 @@ private:
      * pairs within cutoff + skin (DensityBlockCandidates.h), uploaded. */
     void rebuildNeighbors(OpenMM::ContextImpl& context);
     /** Argument lists shared by the main and the per-particle (analysis) programs. */
-    void addBoxArgs(OpenMM::ComputeKernel& kernel);
-    void addTableArgs(OpenMM::ComputeKernel& kernel);
-    void addEmbeddingArgs(OpenMM::ComputeKernel& kernel, OpenMM::ArrayInterface& energy, bool withDerivatives);
-    void addForceArgs(OpenMM::ComputeKernel& kernel, OpenMM::ArrayInterface& forces, OpenMM::ArrayInterface& energy,
+    void addBoxArgs(DensityKernelArguments& kernel);
+    void addTableArgs(DensityKernelArguments& kernel);
+    void addEmbeddingArgs(DensityKernelArguments& kernel, OpenMM::ArrayInterface& energy, bool withDerivatives);
+    void addForceArgs(DensityKernelArguments& kernel, OpenMM::ArrayInterface& forces, OpenMM::ArrayInterface& energy,
                       bool withDerivatives);
     /** The user's index of our sorted atom k. */
     int userIndex(int k) const;
@@ -84,7 +146,8 @@ private:
     void updateGlobalParameters(OpenMM::ContextImpl& context);
     /** Run the passes; grows the block-pair list and repeats on overflow; throws on bad values. */
     void runPasses(OpenMM::ContextImpl& context, Passes passes);
-    void setBoxArguments(OpenMM::ComputeKernel& kernel, int firstIndex);
+    /** The current box into a kernel's Box arguments. */
+    void setBoxArguments(DensityKernelArguments& kernel);
     void throwNonFinite(const std::vector<int>& status);
     /** Add the device's counts of EAM-table evaluations outside their range to this Context's (getTableRangeCounts()). */
     void reportOutOfRange(const std::vector<int>& status);
@@ -117,8 +180,8 @@ private:
     std::vector<OpenMM::ComputeArray> tableArrays;  // one per table, in the model's order
     std::vector<std::string> tableArgumentTypes;
     std::vector<bool> tableIsCubic;                  // PiecewiseCubicFunction: our own device code
-    OpenMM::ComputeKernel gatherKernel, boundsKernel, pairsKernel, densityKernel, embeddingKernel, forceKernel;
-    OpenMM::ComputeKernel analysisEmbeddingKernel, analysisForceKernel;
+    DensityKernelArguments gatherKernel, boundsKernel, pairsKernel, densityKernel, embeddingKernel, forceKernel;
+    DensityKernelArguments analysisEmbeddingKernel, analysisForceKernel;
 };
 
 } // namespace DensityPlugin

@@ -621,12 +621,12 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
         writeSourcesAndStop(sourceFolder, defines);
     string suffix = serialTiles ? "Serial" : "";
     ComputeProgram program = cc.compileProgram(generateSource(false), defines);
-    gatherKernel = program->createKernel("gatherPositions");
-    boundsKernel = program->createKernel("findBlockBounds");
-    pairsKernel = program->createKernel("findBlockPairs");
-    densityKernel = program->createKernel("computeDensities" + suffix);
-    embeddingKernel = program->createKernel("computeEmbedding");
-    forceKernel = program->createKernel("computeForces" + suffix);
+    gatherKernel.create(program, "gatherPositions");
+    boundsKernel.create(program, "findBlockBounds");
+    pairsKernel.create(program, "findBlockPairs");
+    densityKernel.create(program, "computeDensities" + suffix);
+    embeddingKernel.create(program, "computeEmbedding");
+    forceKernel.create(program, "computeForces" + suffix);
 
     bool derivatives = !model->getDerivativeNames().empty();
     virialFixed.initialize<long long>(cc, 6 * padded, "densityVirials");
@@ -634,43 +634,43 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
     particleEnergy.initialize(cc, padded, rho.getElementSize(), "densityParticleEnergies");
 
     // Argument lists (the device functions' order); box arguments are set per evaluation.
-    gatherKernel->addArg(cc.getPosq());
-    gatherKernel->addArg(sortedToDeviceArray);
-    gatherKernel->addArg(sortedPositions);
-    gatherKernel->addArg(status);
-    boundsKernel->addArg(sortedPositions);
-    boundsKernel->addArg(blockCenter);
-    boundsKernel->addArg(blockHalfWidth);
-    boundsKernel->addArg(status);
-    boundsKernel->addArg(referencePositions);
-    boundsKernel->addArg(1);  // storeReference, set per evaluation
+    gatherKernel.add(cc.getPosq());
+    gatherKernel.add(sortedToDeviceArray);
+    gatherKernel.add(sortedPositions);
+    gatherKernel.add(status);
+    boundsKernel.add(sortedPositions);
+    boundsKernel.add(blockCenter);
+    boundsKernel.add(blockHalfWidth);
+    boundsKernel.add(status);
+    boundsKernel.add(referencePositions);
+    boundsKernel.add(DensityKernelArguments::StoreReference, 1);  // set per evaluation
     if (cc.getUseDoublePrecision())
-        boundsKernel->addArg(maxMove * maxMove);
+        boundsKernel.add(maxMove * maxMove);
     else
-        boundsKernel->addArg((float) (maxMove * maxMove));
+        boundsKernel.add((float) (maxMove * maxMove));
     addBoxArgs(boundsKernel);
 
-    pairsKernel->addArg(blockCenter);
-    pairsKernel->addArg(blockHalfWidth);
-    pairsKernel->addArg(candidatePairs);
-    pairsKernel->addArg(numCandidates);
-    pairsKernel->addArg(blockPairs);
-    pairsKernel->addArg(status);
-    pairsKernel->addArg(maxBlockPairs);
+    pairsKernel.add(blockCenter);
+    pairsKernel.add(blockHalfWidth);
+    pairsKernel.add(candidatePairs);
+    pairsKernel.add(DensityKernelArguments::NumCandidates, numCandidates);
+    pairsKernel.add(blockPairs);
+    pairsKernel.add(status);
+    pairsKernel.add(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
     addBoxArgs(pairsKernel);
 
-    densityKernel->addArg(sortedPositions);
-    densityKernel->addArg(particleType);
-    densityKernel->addArg(particleWeight);
+    densityKernel.add(sortedPositions);
+    densityKernel.add(particleType);
+    densityKernel.add(particleWeight);
     // The warp walk's tiles are findBlockPairs' list; the serial walk prunes the candidates itself.
-    densityKernel->addArg(serialTiles ? candidatePairs : blockPairs);
-    densityKernel->addArg(candidateStart);
-    densityKernel->addArg(blockCenter);
-    densityKernel->addArg(blockHalfWidth);
-    densityKernel->addArg(status);
-    densityKernel->addArg(maxBlockPairs);
-    densityKernel->addArg(rhoFixed);
-    densityKernel->addArg(globals);
+    densityKernel.add(serialTiles ? candidatePairs : blockPairs);
+    densityKernel.add(candidateStart);
+    densityKernel.add(blockCenter);
+    densityKernel.add(blockHalfWidth);
+    densityKernel.add(status);
+    densityKernel.add(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+    densityKernel.add(rhoFixed);
+    densityKernel.add(globals);
     addBoxArgs(densityKernel);
     addTableArgs(densityKernel);
     addEmbeddingArgs(embeddingKernel, cc.getEnergyBuffer(), derivatives);
@@ -708,77 +708,85 @@ void CommonCalcCustomDensityForceKernel::writeSourcesAndStop(const string& folde
                           " (OPENMM_DENSITY_GPU_SOURCE_DIR is set: nothing compiled)");
 }
 
-void CommonCalcCustomDensityForceKernel::addBoxArgs(ComputeKernel& kernel) {
+void CommonCalcCustomDensityForceKernel::addBoxArgs(DensityKernelArguments& kernel) {
+    kernel.mark(DensityKernelArguments::Box);
     for (int k = 0; k < 5; k++) {
         if (cc.getUseDoublePrecision())
-            kernel->addArg(mm_double4(0, 0, 0, 0));
+            kernel.add(mm_double4(0, 0, 0, 0));
         else
-            kernel->addArg(mm_float4(0, 0, 0, 0));
+            kernel.add(mm_float4(0, 0, 0, 0));
     }
 }
 
-void CommonCalcCustomDensityForceKernel::addTableArgs(ComputeKernel& kernel) {
+void CommonCalcCustomDensityForceKernel::addTableArgs(DensityKernelArguments& kernel) {
     for (ComputeArray& table : tableArrays)
-        kernel->addArg(table);
+        kernel.add(table);
 }
 
-void CommonCalcCustomDensityForceKernel::addEmbeddingArgs(ComputeKernel& kernel, ArrayInterface& energy, bool withDerivatives) {
-    kernel->addArg(particleType);
-    kernel->addArg(particleWeight);
-    kernel->addArg(rhoFixed);
-    kernel->addArg(rho);
-    kernel->addArg(dFdrho);
-    kernel->addArg(status);
-    kernel->addArg(maxBlockPairs);
-    kernel->addArg(energy);
-    kernel->addArg(particleEnergy);
-    kernel->addArg(globals);
+void CommonCalcCustomDensityForceKernel::addEmbeddingArgs(DensityKernelArguments& kernel, ArrayInterface& energy, bool withDerivatives) {
+    kernel.add(particleType);
+    kernel.add(particleWeight);
+    kernel.add(rhoFixed);
+    kernel.add(rho);
+    kernel.add(dFdrho);
+    kernel.add(status);
+    kernel.add(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+    kernel.add(energy);
+    kernel.add(particleEnergy);
+    kernel.add(globals);
     if (withDerivatives)
-        kernel->addArg(cc.getEnergyParamDerivBuffer());
+        kernel.add(cc.getEnergyParamDerivBuffer());
     addTableArgs(kernel);
 }
 
-void CommonCalcCustomDensityForceKernel::addForceArgs(ComputeKernel& kernel, ArrayInterface& forces, ArrayInterface& energy,
+void CommonCalcCustomDensityForceKernel::addForceArgs(DensityKernelArguments& kernel, ArrayInterface& forces, ArrayInterface& energy,
                                                       bool withDerivatives) {
-    kernel->addArg(sortedPositions);
-    kernel->addArg(particleType);
-    kernel->addArg(particleWeight);
-    kernel->addArg(serialTiles ? candidatePairs : blockPairs);
-    kernel->addArg(candidateStart);
-    kernel->addArg(blockCenter);
-    kernel->addArg(blockHalfWidth);
-    kernel->addArg(status);
-    kernel->addArg(maxBlockPairs);
-    kernel->addArg(dFdrho);
-    kernel->addArg(forces);
-    kernel->addArg(sortedToDeviceArray);
-    kernel->addArg(energy);
-    kernel->addArg(virialFixed);
-    kernel->addArg(pairEnergyFixed);
-    kernel->addArg(globals);
+    kernel.add(sortedPositions);
+    kernel.add(particleType);
+    kernel.add(particleWeight);
+    kernel.add(serialTiles ? candidatePairs : blockPairs);
+    kernel.add(candidateStart);
+    kernel.add(blockCenter);
+    kernel.add(blockHalfWidth);
+    kernel.add(status);
+    kernel.add(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+    kernel.add(dFdrho);
+    kernel.add(forces);
+    kernel.add(sortedToDeviceArray);
+    kernel.add(energy);
+    kernel.add(virialFixed);
+    kernel.add(pairEnergyFixed);
+    kernel.add(globals);
     addBoxArgs(kernel);
     if (withDerivatives)
-        kernel->addArg(cc.getEnergyParamDerivBuffer());
+        kernel.add(cc.getEnergyParamDerivBuffer());
     addTableArgs(kernel);
 }
 
-void CommonCalcCustomDensityForceKernel::setBoxArguments(ComputeKernel& kernel, int firstIndex) {
+int DensityKernelArguments::indexOf(Role role) const {
+    if (index[role] < 0)
+        throw OpenMMException("CustomDensityForce: internal error: a kernel argument set by role was never added");
+    return index[role];
+}
+
+void CommonCalcCustomDensityForceKernel::setBoxArguments(DensityKernelArguments& kernel) {
+    const DensityKernelArguments::Role box = DensityKernelArguments::Box;
     Vec3 a, b, c;
     cc.getPeriodicBoxVectors(a, b, c);
     double size[3] = {a[0], b[1], c[2]};
     if (cc.getUseDoublePrecision()) {
-        kernel->setArg(firstIndex, mm_double4(size[0], size[1], size[2], 0));
-        kernel->setArg(firstIndex + 1, mm_double4(1 / size[0], 1 / size[1], 1 / size[2], 0));
-        kernel->setArg(firstIndex + 2, mm_double4(a[0], a[1], a[2], 0));
-        kernel->setArg(firstIndex + 3, mm_double4(b[0], b[1], b[2], 0));
-        kernel->setArg(firstIndex + 4, mm_double4(c[0], c[1], c[2], 0));
+        kernel.set(box, mm_double4(size[0], size[1], size[2], 0));
+        kernel.set(box, mm_double4(1 / size[0], 1 / size[1], 1 / size[2], 0), 1);
+        kernel.set(box, mm_double4(a[0], a[1], a[2], 0), 2);
+        kernel.set(box, mm_double4(b[0], b[1], b[2], 0), 3);
+        kernel.set(box, mm_double4(c[0], c[1], c[2], 0), 4);
     }
     else {
-        kernel->setArg(firstIndex, mm_float4(size[0], size[1], size[2], 0));
-        kernel->setArg(firstIndex + 1, mm_float4(1 / size[0], 1 / size[1], 1 / size[2], 0));
-        kernel->setArg(firstIndex + 2, mm_float4(a[0], a[1], a[2], 0));
-        kernel->setArg(firstIndex + 3, mm_float4(b[0], b[1], b[2], 0));
-        kernel->setArg(firstIndex + 4, mm_float4(c[0], c[1], c[2], 0));
+        kernel.set(box, mm_float4(size[0], size[1], size[2], 0));
+        kernel.set(box, mm_float4(1 / size[0], 1 / size[1], 1 / size[2], 0), 1);
+        kernel.set(box, mm_float4(a[0], a[1], a[2], 0), 2);
+        kernel.set(box, mm_float4(b[0], b[1], b[2], 0), 3);
+        kernel.set(box, mm_float4(c[0], c[1], c[2], 0), 4);
     }
 }
 
@@ -794,8 +802,8 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         defines["PER_PARTICLE_OUTPUT"] = "1";
         defines["PER_PARTICLE_ENERGY"] = "1";
         ComputeProgram program = cc.compileProgram(generateSource(true), defines);
-        analysisEmbeddingKernel = program->createKernel("computeEmbedding");
-        analysisForceKernel = program->createKernel(serialTiles ? "computeForcesSerial" : "computeForces");
+        analysisEmbeddingKernel.create(program, "computeEmbedding");
+        analysisForceKernel.create(program, serialTiles ? "computeForcesSerial" : "computeForces");
         scratchForces.initialize<long long>(cc, 3 * cc.getPaddedNumAtoms(), "densityScratchForces");
         scratchEnergy.initialize(cc, cc.getEnergyBuffer().getSize(), cc.getEnergyBuffer().getElementSize(), "densityScratchEnergy");
         // The same argument lists as the main kernels, without energy derivatives.
@@ -817,23 +825,22 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         boxChanged = boxChanged || box[k] != candidateBox[k];
     if (needSort || (method == CustomDensityForce::CutoffPeriodic && boxChanged))
         rebuildNeighbors(context);
-    // The box arguments' first index in each kernel's list (see compilePrograms).
-    setBoxArguments(boundsKernel, 7);
-    setBoxArguments(pairsKernel, 7);
-    setBoxArguments(densityKernel, 11);
-    ComputeKernel& embedding = (passes == ForcesAndEnergy ? embeddingKernel : analysisEmbeddingKernel);
-    ComputeKernel& forces = (passes == ForcesAndEnergy ? forceKernel : analysisForceKernel);
+    setBoxArguments(boundsKernel);
+    setBoxArguments(pairsKernel);
+    setBoxArguments(densityKernel);
+    DensityKernelArguments& embedding = (passes == ForcesAndEnergy ? embeddingKernel : analysisEmbeddingKernel);
+    DensityKernelArguments& forces = (passes == ForcesAndEnergy ? forceKernel : analysisForceKernel);
     if (passes != DensitiesOnly)
-        setBoxArguments(forces, 16);
+        setBoxArguments(forces);
     // As many threads as the context's energy buffer has slots (each thread adds to its own).
     int numThreads = std::max<int>(TileSize, (int) (cc.getEnergyBuffer().getSize() / TileSize * TileSize));
     while (true) {
-        boundsKernel->setArg(5, storeReference ? 1 : 0);
-        pairsKernel->setArg(3, numCandidates);
-        pairsKernel->setArg(6, maxBlockPairs);
-        densityKernel->setArg(8, maxBlockPairs);
-        embedding->setArg(6, maxBlockPairs);
-        forces->setArg(8, maxBlockPairs);
+        boundsKernel.set(DensityKernelArguments::StoreReference, storeReference ? 1 : 0);
+        pairsKernel.set(DensityKernelArguments::NumCandidates, numCandidates);
+        pairsKernel.set(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+        densityKernel.set(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+        embedding.set(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+        forces.set(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
         cc.clearBuffer(rhoFixed);
         if (passes == PerParticle) {
             cc.clearBuffer(virialFixed);
@@ -853,16 +860,16 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
             status.download(result);
             profileMs[name] += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
         };
-        timed("gather", [&] { gatherKernel->execute(cc.getPaddedNumAtoms()); });
-        timed("bounds", [&] { boundsKernel->execute(numBlocks); });
+        timed("gather", [&] { gatherKernel.execute(cc.getPaddedNumAtoms()); });
+        timed("bounds", [&] { boundsKernel.execute(numBlocks); });
         // The serial walk tests the candidates itself (the list only for the profile's counts).
         if (!serialTiles || profile)
-            timed("blockPairs", [&] { pairsKernel->execute(std::max(1, numCandidates)); });
+            timed("blockPairs", [&] { pairsKernel.execute(std::max(1, numCandidates)); });
         int tileGroup = serialTiles ? 1 : TileSize;
-        timed("density", [&] { densityKernel->execute(numThreads, tileGroup); });
-        timed("embedding", [&] { embedding->execute(numThreads); });
+        timed("density", [&] { densityKernel.execute(numThreads, tileGroup); });
+        timed("embedding", [&] { embedding.execute(numThreads); });
         if (passes != DensitiesOnly)
-            timed("forces", [&] { forces->execute(numThreads, tileGroup); });
+            timed("forces", [&] { forces.execute(numThreads, tileGroup); });
         status.download(result);
         if (result[StatusMoved] != 0) {
             // Some atom moved half the skin: nothing was added anywhere (the passes check);
