@@ -9,7 +9,9 @@ many of the atom pairs the listed tiles visit are within the cutoff.
 Prints one Markdown row per model: milliseconds per evaluation of each pass, the host's
 neighbour rebuilds (total ms and count, set-up included), the listed tiles and candidate
 block pairs, and the fractions of the tiles' atom pairs that the serial walk computes a
-distance for (near both blocks' boxes) and that are inside the cutoff.  The waits make
+distance for (those on the tiles' pair lists, within cutoff + skin when the lists were
+built) and that are inside the cutoff.  "tileLists" is the serial walk's list building,
+which runs only when the candidates are new (its time is averaged over every evaluation).  The waits make
 the total larger than an unprofiled step; the shares are what count.
 """
 import argparse
@@ -22,7 +24,7 @@ sys.path.insert(0, HERE)
 import bench_cpu  # noqa: E402
 import bench_gpu  # noqa: E402
 
-PASSES = ["gather", "bounds", "blockPairs", "density", "embedding", "forces"]
+PASSES = ["gather", "bounds", "tileLists", "blockPairs", "density", "embedding", "forces"]
 
 
 def main():

@@ -400,6 +400,63 @@ void testDiscreteOutOfRange(const string& precision) {
     cout << "  discrete tables indexed past their end (" << precision << "): OK" << endl;
 }
 
+/**
+ * The candidate block pairs, and the serial walk's per-tile pair lists, hold the pairs within
+ * cutoff + skin (skin = cutoff/4) until some atom has moved 0.95 of half the skin from where
+ * they were built.  Every atom moved by 0.9 of that brings pairs from the skin into the
+ * cutoff: the same lists must still give Reference's result (and be reused: the rebuild count
+ * stays, or the test would not test them); a move of 1.5 times that more rebuilds them, and
+ * agrees too.
+ */
+void testSkinMoves(const string& precision, bool periodic, bool warpTiles) {
+    Case c;
+    if (periodic)
+        periodicCase(c, true);
+    else
+        openCase(c, true);
+    string what = c.name + (warpTiles ? ", warp-style tiles" : "") + " (" + precision + ")";
+    if (warpTiles)
+        setenv("OPENMM_DENSITY_GPU_TILES", "warp", 1);
+    Tolerance tol = tolerance(precision, false);
+    VerletIntegrator integrator1(0.001), integrator2(0.001);
+    unique_ptr<Context> reference = makeContext(c, integrator1, "Reference", "");
+    unique_ptr<Context> gpu = makeContext(c, integrator2, gpuPlatform(), precision);
+    compareStates(c, *reference, *gpu, tol, what + ", before moving");
+    unsetenv("OPENMM_DENSITY_GPU_TILES");  // read when the first evaluation compiles the programs
+    auto rebuilds = [&]() { return stoi(c.force().getKernelDiagnostics(*gpu).at("neighborRebuilds")); };
+    const int built = rebuilds();
+    const double cutoff = c.force().getCutoffDistance();
+    const double maxMove = 0.95 * 0.5 * 0.25 * cutoff;  // SkinFraction in CommonCalcCustomDensityForceKernel.cpp
+    mt19937 random(17);
+    normal_distribution<double> normal(0.0, 1.0);
+    auto moveAll = [&](double length) {
+        for (Vec3& p : c.positions) {
+            Vec3 u(normal(random), normal(random), normal(random));
+            p += u * (length / sqrt(u.dot(u)));
+        }
+        reference->setPositions(c.positions);
+        gpu->setPositions(c.positions);
+    };
+    vector<Vec3> start = c.positions;
+    moveAll(0.9 * maxMove);
+    if (!periodic) {
+        // Pairs that came into the cutoff from the skin (plain distances: no periodic images here).
+        int entered = 0;
+        for (int i = 0; i < (int) start.size(); i++)
+            for (int j = i + 1; j < (int) start.size(); j++) {
+                Vec3 before = start[j] - start[i], after = c.positions[j] - c.positions[i];
+                entered += (sqrt(before.dot(before)) >= cutoff && sqrt(after.dot(after)) < cutoff);
+            }
+        check(entered > 0, what + ": the move brought no pair into the cutoff");
+    }
+    compareStates(c, *reference, *gpu, tol, what + ", every atom moved by 0.9 of half the skin");
+    check(rebuilds() == built, what + ": a move under half the skin rebuilt the lists");
+    moveAll(1.5 * maxMove);
+    compareStates(c, *reference, *gpu, tol, what + ", moved beyond half the skin");
+    check(rebuilds() > built, what + ": a move beyond half the skin kept the lists");
+    cout << "  " << what << ": moves within and beyond the skin OK" << endl;
+}
+
 void runAll() {
     bool found = false;
     for (int i = 0; i < Platform::getNumPlatforms(); i++)
@@ -431,6 +488,9 @@ void runAll() {
             runCase(c, precision);
         }
         unsetenv("OPENMM_DENSITY_GPU_TILES");
+        testSkinMoves(precision, true, false);
+        testSkinMoves(precision, false, false);
+        testSkinMoves(precision, true, true);
         testReordering(precision);
         testNonFinite(precision);
         testDiscreteOutOfRange(precision);

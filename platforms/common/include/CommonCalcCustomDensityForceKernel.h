@@ -32,6 +32,7 @@ public:
         StoreReference,  ///< findBlockBounds: keep these positions as the reference
         NumCandidates,   ///< findBlockPairs: the candidate list's length
         MaxBlockPairs,   ///< every pass: the block-pair list's capacity
+        MaxTilePairs,    ///< findTilePairsSerial: the pair lists' capacity
         Box,             ///< the first of the five box arguments (DENSITY_BOX_ARGS)
         NumRoles
     };
@@ -86,7 +87,8 @@ private:
  *   2. findBlockPairs: of the candidate block pairs (within cutoff + skin, built on the host
  *      by a cell search when the atoms are sorted: DensityBlockCandidates.h), those closer
  *      than the cutoff now (the force's own list; the CPU devices' serial walk tests the
- *      candidates itself);
+ *      candidates itself, and walks per-tile lists of the atom pairs within cutoff + skin
+ *      that findTilePairsSerial builds when the candidates are new);
  *   3. computeDensities (pass 1): rho_i over those 32x32 tiles, fixed-point atomic sums;
  *   4. computeEmbedding: F(rho_i), F'(rho_i) per atom, with the non-finite check;
  *   5. computeForces (pass 2): phi' + F'_i m_j f'_ij + F'_j m_i f'_ji over the same tiles,
@@ -151,6 +153,8 @@ private:
     void throwNonFinite(const std::vector<int>& status);
     /** Add the device's counts of EAM-table evaluations outside their range to this Context's (getTableRangeCounts()). */
     void reportOutOfRange(const std::vector<int>& status);
+    /** Whether the serial walk's per-tile pair lists are used (serial walk with a cutoff). */
+    bool hasTileLists() const;
     /** Profiling: the listed tiles' atom pairs, and those within the cutoff (diagnostics). */
     void countTilePairs();
     /** The status array's size: STATUS_SIZE (densityCommon.cc), then two slots per table. */
@@ -168,6 +172,7 @@ private:
     bool needSort;
     bool storeReference;          // the next evaluation keeps its positions as the reference
     int rebuilds, numCandidates;  // candidate lists built; candidate block pairs in the last
+    int maxTilePairs, numTilePairs;  // the pair lists' capacity, and the pairs listed at their last build
     double skin, maxMove;         // candidates reach cutoff + skin; valid until an atom moves maxMove
     OpenMM::Vec3 candidateBox[3]; // the periodic box the candidates were built in
     ForceInfo* info;
@@ -177,10 +182,11 @@ private:
     OpenMM::ComputeArray blockPairs, status, globals, virialFixed, pairEnergyFixed, particleEnergy;
     OpenMM::ComputeArray scratchForces, scratchEnergy, sortedPositions, sortedToDeviceArray;
     OpenMM::ComputeArray candidatePairs, candidateStart, referencePositions;  // candidates grouped by first block
+    OpenMM::ComputeArray tilePairRange, tilePairs;  // the serial walk's pair lists: per candidate (start, count), and the pairs
     std::vector<OpenMM::ComputeArray> tableArrays;  // one per table, in the model's order
     std::vector<std::string> tableArgumentTypes;
     std::vector<bool> tableIsCubic;                  // PiecewiseCubicFunction: our own device code
-    DensityKernelArguments gatherKernel, boundsKernel, pairsKernel, densityKernel, embeddingKernel, forceKernel;
+    DensityKernelArguments gatherKernel, boundsKernel, pairsKernel, tileListKernel, densityKernel, embeddingKernel, forceKernel;
     DensityKernelArguments analysisEmbeddingKernel, analysisForceKernel;
 };
 

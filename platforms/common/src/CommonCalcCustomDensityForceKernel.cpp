@@ -38,8 +38,8 @@ namespace {
 /** Threads per work group of the tile passes: one per atom of a block. */
 const int TileSize = 32;
 
-/** Status slots (densityCommon.cc): STATUS_MOVED and STATUS_SIZE. */
-const int StatusMoved = 6, StatusSize = 7;
+/** Status slots (densityCommon.cc): STATUS_MOVED, STATUS_TILE_PAIRS, STATUS_LIST_OVERFLOW and STATUS_SIZE. */
+const int StatusMoved = 6, StatusTilePairs = 7, StatusListOverflow = 8, StatusSize = 9;
 
 /** The skin of the candidate block pairs, as a fraction of the cutoff: candidates within
  * cutoff (1 + SkinFraction), rebuilt when an atom has moved 0.95 of half the skin (the 5%
@@ -178,6 +178,11 @@ void CommonCalcCustomDensityForceKernel::initialize(const System& system, const 
     blockPairs.initialize(cc, 1, 2 * sizeof(int), "densityBlockPairs");
     candidatePairs.initialize(cc, 1, 2 * sizeof(int), "densityCandidateBlockPairs");
     candidateStart.initialize<int>(cc, numBlocks + 1, "densityCandidateStart");
+    // The serial walk's pair lists (one range per candidate; sized when they are built).
+    tilePairRange.initialize(cc, 1, 2 * sizeof(int), "densityTilePairRange");
+    tilePairs.initialize<int>(cc, 1, "densityTilePairs");
+    maxTilePairs = 1;
+    numTilePairs = 0;
     referencePositions.initialize(cc, padded, 4 * realSize, "densityReferencePositions");
     skin = (method == CustomDensityForce::NoCutoff ? 0.0 : SkinFraction * cutoff);
     maxMove = (method == CustomDensityForce::NoCutoff ? 1e30 : 0.95 * 0.5 * skin);
@@ -296,6 +301,13 @@ void CommonCalcCustomDensityForceKernel::rebuildNeighbors(ContextImpl& context) 
     if (numCandidates > candidatePairs.getSize()) {
         candidatePairs.resize(numCandidates);
         blockPairs.resize(numCandidates);
+        tilePairRange.resize(numCandidates);
+    }
+    // The pair lists are built on the device in the next evaluation (storeReference); a first
+    // guess of their size, enlarged there if they do not fit.
+    if (hasTileLists() && tilePairs.getSize() < 32LL * numCandidates) {
+        maxTilePairs = 32 * numCandidates;
+        tilePairs.resize(maxTilePairs);
     }
     list.resize(candidatePairs.getSize(), mm_int2(0, 0));  // an upload fills the whole array
     candidatePairs.upload(list.data());
@@ -345,6 +357,7 @@ map<string, string> CommonCalcCustomDensityForceKernel::programDefines() const {
         defines["USE_CUTOFF"] = "1";
         defines["CUTOFF"] = cc.doubleToString(cutoff);
         defines["CUTOFF_SQUARED"] = cc.doubleToString(cutoff * cutoff);
+        defines["DENSITY_LIST_REACH"] = cc.doubleToString(cutoff + skin);
     }
     if (method == CustomDensityForce::CutoffPeriodic)
         defines["USE_PERIODIC"] = "1";
@@ -627,6 +640,8 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
     densityKernel.create(program, "computeDensities" + suffix);
     embeddingKernel.create(program, "computeEmbedding");
     forceKernel.create(program, "computeForces" + suffix);
+    if (hasTileLists())
+        tileListKernel.create(program, "findTilePairsSerial");
 
     bool derivatives = !model->getDerivativeNames().empty();
     virialFixed.initialize<long long>(cc, 6 * padded, "densityVirials");
@@ -659,6 +674,19 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
     pairsKernel.add(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
     addBoxArgs(pairsKernel);
 
+    if (hasTileLists()) {
+        tileListKernel.add(sortedPositions);
+        tileListKernel.add(candidatePairs);
+        tileListKernel.add(candidateStart);
+        tileListKernel.add(blockCenter);
+        tileListKernel.add(blockHalfWidth);
+        tileListKernel.add(tilePairRange);
+        tileListKernel.add(tilePairs);
+        tileListKernel.add(status);
+        tileListKernel.add(DensityKernelArguments::MaxTilePairs, maxTilePairs);
+        addBoxArgs(tileListKernel);
+    }
+
     densityKernel.add(sortedPositions);
     densityKernel.add(particleType);
     densityKernel.add(particleWeight);
@@ -667,6 +695,8 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
     densityKernel.add(candidateStart);
     densityKernel.add(blockCenter);
     densityKernel.add(blockHalfWidth);
+    densityKernel.add(tilePairRange);
+    densityKernel.add(tilePairs);
     densityKernel.add(status);
     densityKernel.add(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
     densityKernel.add(rhoFixed);
@@ -748,6 +778,8 @@ void CommonCalcCustomDensityForceKernel::addForceArgs(DensityKernelArguments& ke
     kernel.add(candidateStart);
     kernel.add(blockCenter);
     kernel.add(blockHalfWidth);
+    kernel.add(tilePairRange);
+    kernel.add(tilePairs);
     kernel.add(status);
     kernel.add(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
     kernel.add(dFdrho);
@@ -828,6 +860,8 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
     setBoxArguments(boundsKernel);
     setBoxArguments(pairsKernel);
     setBoxArguments(densityKernel);
+    if (hasTileLists())
+        setBoxArguments(tileListKernel);
     DensityKernelArguments& embedding = (passes == ForcesAndEnergy ? embeddingKernel : analysisEmbeddingKernel);
     DensityKernelArguments& forces = (passes == ForcesAndEnergy ? forceKernel : analysisForceKernel);
     if (passes != DensitiesOnly)
@@ -841,6 +875,8 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         densityKernel.set(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
         embedding.set(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
         forces.set(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+        if (hasTileLists())
+            tileListKernel.set(DensityKernelArguments::MaxTilePairs, maxTilePairs);
         cc.clearBuffer(rhoFixed);
         if (passes == PerParticle) {
             cc.clearBuffer(virialFixed);
@@ -862,6 +898,10 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         };
         timed("gather", [&] { gatherKernel.execute(cc.getPaddedNumAtoms()); });
         timed("bounds", [&] { boundsKernel.execute(numBlocks); });
+        // New candidates: the serial walk's pair lists, from the positions just stored as the reference.
+        bool buildLists = storeReference && hasTileLists();
+        if (buildLists)
+            timed("tileLists", [&] { tileListKernel.execute(numThreads, 1); });
         // The serial walk tests the candidates itself (the list only for the profile's counts).
         if (!serialTiles || profile)
             timed("blockPairs", [&] { pairsKernel.execute(std::max(1, numCandidates)); });
@@ -877,11 +917,20 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
             rebuildNeighbors(context);
             continue;
         }
+        if (buildLists && result[StatusListOverflow] != 0) {
+            // The pair lists did not fit: nothing was added anywhere; a larger array, and the
+            // lists and the evaluation again.
+            maxTilePairs = (int) std::min<long long>(std::numeric_limits<int>::max(), (long long) (1.2 * result[StatusTilePairs]) + 1024);
+            tilePairs.resize(maxTilePairs);
+            continue;
+        }
         if (result[0] <= maxBlockPairs) {
+            if (buildLists)
+                numTilePairs = result[StatusTilePairs];
             storeReference = false;
             long long bytes = 0;
             for (ComputeArray* array : {&particleType, &particleWeight, &rhoFixed, &rho, &dFdrho, &blockCenter, &blockHalfWidth,
-                                        &blockPairs, &candidatePairs, &candidateStart, &referencePositions, &status, &globals, &virialFixed, &pairEnergyFixed, &particleEnergy,
+                                        &blockPairs, &candidatePairs, &candidateStart, &referencePositions, &tilePairRange, &tilePairs, &status, &globals, &virialFixed, &pairEnergyFixed, &particleEnergy,
                                         &scratchForces, &scratchEnergy, &sortedPositions, &sortedToDeviceArray})
                 if (array->isInitialized())
                     bytes += (long long) array->getSize() * array->getElementSize();
@@ -893,6 +942,8 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
                 lastDiagnostics["blockPairs"] = std::to_string(result[0]);
             lastDiagnostics["maxBlockPairs"] = std::to_string(maxBlockPairs);
             lastDiagnostics["candidateBlockPairs"] = std::to_string(numCandidates);
+            if (hasTileLists())
+                lastDiagnostics["tilePairsListed"] = std::to_string(numTilePairs);
             lastDiagnostics["neighborRebuilds"] = std::to_string(rebuilds);
             lastDiagnostics["skin"] = std::to_string(skin);
             lastDiagnostics["deviceBytes"] = std::to_string(bytes);
@@ -914,10 +965,15 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
     }
 }
 
+bool CommonCalcCustomDensityForceKernel::hasTileLists() const {
+    return serialTiles && method != CustomDensityForce::NoCutoff;
+}
+
 void CommonCalcCustomDensityForceKernel::countTilePairs() {
     // Profiling only (O(tiles x 1024) on the host): of the atom pairs of the listed tiles, how
-    // many the serial walk computes a distance for (near both boxes) and how many are within
-    // the cutoff, the work that counts.
+    // many the serial walk computes a distance for (with pair lists, the listed pairs of the
+    // tiles near now; without, those near both boxes) and how many are within the cutoff, the
+    // work that counts.
     vector<int> result;
     status.download(result);
     vector<mm_int2> pairs;
@@ -945,6 +1001,18 @@ void CommonCalcCustomDensityForceKernel::countTilePairs() {
         return method == CustomDensityForce::NoCutoff || blockBoxesNear(BlockBox{p, Vec3()}, BlockBox{center[block], halfWidth[block]}, periodicBox, cutoff);
     };
     long long visited = 0, walked = 0, inside = 0;
+    if (hasTileLists()) {
+        // The serial walk computes a distance for the listed pairs of the candidates whose
+        // boxes are near now.
+        vector<mm_int2> candidates, ranges;
+        candidatePairs.download(candidates);
+        tilePairRange.download(ranges);
+        for (int c = 0; c < numCandidates; c++) {
+            int x = candidates[c].x, y = candidates[c].y;
+            if (x == y || blockBoxesNear(BlockBox{center[x], halfWidth[x]}, BlockBox{center[y], halfWidth[y]}, periodicBox, cutoff))
+                walked += ranges[c].y;
+        }
+    }
     for (int t = 0; t < result[0] && t < (int) pairs.size(); t++)
         for (int a = 0; a < TileSize; a++)
             for (int b = 0; b < TileSize; b++) {
@@ -952,7 +1020,8 @@ void CommonCalcCustomDensityForceKernel::countTilePairs() {
                 if (i >= numAtoms || j >= numAtoms || (x == y && b <= a))
                     continue;
                 visited++;
-                walked += (x == y || (nearBox(pos[i], y) && nearBox(pos[j], x)));
+                if (!hasTileLists())
+                    walked += (x == y || (nearBox(pos[i], y) && nearBox(pos[j], x)));
                 Vec3 d = pos[j] - pos[i];
                 if (periodicBox != NULL)
                     d = minimumImage(d, box);

@@ -60,8 +60,10 @@ DEVICE bool densityBlockPairNear(int2 pair, GLOBAL const real4* RESTRICT blockCe
 KERNEL void gatherPositions(GLOBAL const real4* RESTRICT posq, GLOBAL const int* RESTRICT sortedToDevice,
         GLOBAL real4* RESTRICT sortedPos, GLOBAL int* RESTRICT status) {
     // Reset here, a kernel before findBlockBounds, whose threads may set it in any order.
-    if (GLOBAL_ID == 0)
+    if (GLOBAL_ID == 0) {
         status[STATUS_MOVED] = 0;
+        status[STATUS_LIST_OVERFLOW] = 0;
+    }
     for (int k = GLOBAL_ID; k < PADDED_NUM_ATOMS; k += GLOBAL_SIZE)
         sortedPos[k] = posq[sortedToDevice[k]];
 }
@@ -80,6 +82,7 @@ KERNEL void findBlockBounds(GLOBAL real4* RESTRICT posq, GLOBAL real4* RESTRICT 
         status[STATUS_BAD_PAIR] = STATUS_NONE;
         status[STATUS_BAD_POSITION] = STATUS_NONE;
         status[STATUS_BAD_TABLE] = STATUS_NONE;
+        status[STATUS_TILE_PAIRS] = 0;
         for (int slot = STATUS_SIZE; slot < NUM_STATUS_SLOTS; slot++)
             status[slot] = 0;
     }
@@ -96,7 +99,7 @@ KERNEL void findBlockBounds(GLOBAL real4* RESTRICT posq, GLOBAL real4* RESTRICT 
             DENSITY_WRAP(d)
 #ifdef USE_PERIODIC
             // Stored at this image: a tile of two narrow blocks then needs one image shift
-            // for all its pairs (densityTileShift) instead of a wrap per pair.
+            // for all its pairs (densityTileShiftWithin) instead of a wrap per pair.
             p = make_real4(p0.x+d.x, p0.y+d.y, p0.z+d.z, p.w);
             posq[i] = p;
 #endif

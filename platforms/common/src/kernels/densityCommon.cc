@@ -68,12 +68,16 @@
 /* Set when some atom moved more than half the skin since the candidate block pairs were
  * built: the host builds them again and repeats the evaluation. */
 #define STATUS_MOVED 6
-#define STATUS_SIZE 7
+/* The serial walk's per-tile pair lists (densityTilesSerial.cc), on the evaluation that builds
+ * them: the pairs listed (or wanted, when they did not fit), and whether they did not fit. */
+#define STATUS_TILE_PAIRS 7
+#define STATUS_LIST_OVERFLOW 8
+#define STATUS_SIZE 9
 #define STATUS_NONE 2147483647
-/* Nothing of this evaluation may be added anywhere: the block-pair list overflowed, or the
- * candidates are stale.  Every pass checks it first. */
+/* Nothing of this evaluation may be added anywhere: the block-pair list or the tile pair
+ * lists overflowed, or the candidates are stale.  Every pass checks it first. */
 #define DENSITY_SKIP_EVALUATION(status, maxBlockPairs) \
-    ((status)[STATUS_NUM_BLOCK_PAIRS] > (maxBlockPairs) || (status)[STATUS_MOVED] != 0)
+    ((status)[STATUS_NUM_BLOCK_PAIRS] > (maxBlockPairs) || (status)[STATUS_MOVED] != 0 || (status)[STATUS_LIST_OVERFLOW] != 0)
 
 /* From STATUS_SIZE on, two slots per table t: how many evaluations of an EAM table fell outside
  * the range its observer watches (STATUS_SIZE+2t: LAMMPS' "density above the table" count),

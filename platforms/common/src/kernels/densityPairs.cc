@@ -7,10 +7,12 @@
 
 /* The arguments of the tile passes, the same for both walks (the host gives the warp walk
  * findBlockPairs' tiles as blockPairs, the serial walk the candidates grouped by first block,
- * blockPairStart; each walk ignores what it does not use). */
+ * blockPairStart, and their pair lists, tilePairRange and tilePairs; each walk ignores what it
+ * does not use). */
 #define DENSITY_TILE_ARGS GLOBAL const real4* RESTRICT posq, GLOBAL const int* RESTRICT particleType, \
         GLOBAL const real* RESTRICT particleWeight, GLOBAL const int2* RESTRICT blockPairs, GLOBAL const int* RESTRICT blockPairStart, \
         GLOBAL const real4* RESTRICT blockCenter, GLOBAL const real4* RESTRICT blockHalfWidth, \
+        GLOBAL const int2* RESTRICT tilePairRange, GLOBAL const int* RESTRICT tilePairs, \
         GLOBAL int* RESTRICT status, int maxBlockPairs
 #define DENSITY_PASS_ARGS DENSITY_TILE_ARGS, GLOBAL mm_ulong* RESTRICT rhoFixed, GLOBAL const real* RESTRICT globals, \
         DENSITY_BOX_ARGS PARAMETER_ARGS
@@ -26,26 +28,34 @@ DEVICE real4 densityPairOffset(real4 posI, real4 posJ, DENSITY_BOX_ARGS) {
 }
 
 /* The image shift of a tile (x, y), xyz, and whether it holds for every pair of the tile
- * (w = 1): the wrapped offset of the two boxes' centres less the plain one.  For two narrow
- * blocks (see densityBoxesNear) the only image at which any of their atoms can be within the
- * cutoff is this one, so r_j + shift - r_i is the minimum image of every pair that interacts
- * (findBlockBounds stores each block's atoms at one image); wider blocks wrap pair by pair.
+ * within reach (w = 1): the wrapped offset of the two boxes' centres less the plain one.  For
+ * two blocks narrow enough for the reach (see densityBoxesNear) the only image at which any
+ * of their atoms can be within it is this one, so r_j + shift - r_i is the minimum image of
+ * every such pair (findBlockBounds stores each block's atoms at one image); wider blocks wrap
+ * pair by pair.  The walks' reach is the cutoff, the pair lists' cutoff + skin.
  * Without periodic boundaries: no shift, always. */
-DEVICE real4 densityTileShift(int2 blocks, GLOBAL const real4* RESTRICT blockCenter, GLOBAL const real4* RESTRICT blockHalfWidth,
-        DENSITY_BOX_ARGS) {
+DEVICE real4 densityTileShiftWithin(int2 blocks, GLOBAL const real4* RESTRICT blockCenter, GLOBAL const real4* RESTRICT blockHalfWidth,
+        real reach, DENSITY_BOX_ARGS) {
 #ifdef USE_PERIODIC
     const real4 centerX = blockCenter[blocks.x], centerY = blockCenter[blocks.y];
     const real4 widthX = blockHalfWidth[blocks.x], widthY = blockHalfWidth[blocks.y];
     const real3 plain = make_real3(centerY.x-centerX.x, centerY.y-centerX.y, centerY.z-centerX.z);
     real3 d = plain;
     DENSITY_WRAP(d)
-    const bool narrow = !(widthX.x+widthY.x > (real) 0.5*boxSize.x-CUTOFF || widthX.y+widthY.y > (real) 0.5*boxSize.y-CUTOFF ||
-                          widthX.z+widthY.z > (real) 0.5*boxSize.z-CUTOFF);
+    const bool narrow = !(widthX.x+widthY.x > (real) 0.5*boxSize.x-reach || widthX.y+widthY.y > (real) 0.5*boxSize.y-reach ||
+                          widthX.z+widthY.z > (real) 0.5*boxSize.z-reach);
     return make_real4(d.x-plain.x, d.y-plain.y, d.z-plain.z, narrow ? 1 : 0);
 #else
     return make_real4(0, 0, 0, 1);
 #endif
 }
+
+/* The cutoff where there is one (the walks' reach). */
+#ifdef USE_CUTOFF
+#define DENSITY_WALK_REACH ((real) CUTOFF)
+#else
+#define DENSITY_WALK_REACH ((real) 0)
+#endif
 
 /* r_j - r_i in a tile with that shift (xyz) and its square (w). */
 DEVICE real4 densityTileOffset(real4 posI, real4 posJ, real4 shift, DENSITY_BOX_ARGS) {
