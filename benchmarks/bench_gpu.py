@@ -22,6 +22,8 @@ ratio, memory per particle (CUDA: the device memory the Context takes, from nvid
 OpenCL: the process's resident memory growth, which is where PoCL's buffers live), and the
 fraction of the device's memory bandwidth our pair passes reach (bytes each tile pass must
 move at least, over the measured time; --bandwidth GB/s, default by card name).
+"CPU-time speed-up": the same ratio of the processes' CPU time (all threads), steadier than
+the wall clock on a CPU device (PoCL) that other jobs share; on a GPU the wall clock counts.
 Each timing runs in its own process; prints a Markdown table (also to --output).
 """
 import argparse
@@ -140,19 +142,22 @@ def run_worker(spec, build_dir):
     energy = context.getState(getEnergy=True).getPotentialEnergy().value_in_unit(openmm.unit.kilojoule_per_mole)
     integrator.step(max(1, spec["steps"] // 5))
     context.getState(getEnergy=True)
-    best = float("inf")
+    best = best_cpu = float("inf")
     for _ in range(spec["repeats"]):
         t0 = time.perf_counter()
+        c0 = resource.getrusage(resource.RUSAGE_SELF)
         integrator.step(spec["steps"])
         context.getState(getEnergy=True)  # waits for the device
         best = min(best, time.perf_counter() - t0)
+        c1 = resource.getrusage(resource.RUSAGE_SELF)
+        best_cpu = min(best_cpu, c1.ru_utime - c0.ru_utime + c1.ru_stime - c0.ru_stime)
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     gpu1 = device_memory_mib()
     device = platform.getPropertyValue(context, "DeviceName") if "DeviceName" in platform.getPropertyNames() else ""
     # How the kernel of this Context evaluated the force (CustomDensityForce.getKernelDiagnostics).
     forces = od.findCustomDensityForces(system) if spec["kind"] == "density" else []
     info = forces[0].getKernelDiagnostics(context) if forces else {}
-    print(json.dumps(dict(energy=energy, s_per_step=best / spec["steps"], n=n, device=device,
+    print(json.dumps(dict(energy=energy, s_per_step=best / spec["steps"], cpu_s_per_step=best_cpu / spec["steps"], n=n, device=device,
                           host_bytes=(rss1 - rss0) / n, device_bytes=(gpu1 - gpu0) * 2 ** 20 / n,
                           info=info)))
 
@@ -225,19 +230,22 @@ def main():
             agree = "%.1e" % (abs(ours["energy"] - result["gb"]["energy"]) / max(1e-30, abs(result["gb"]["energy"])))
         ns = ours["s_per_step"] / n * 1e9
         gb_ns = result["gb"]["s_per_step"] / n * 1e9 if "gb" in result else float("nan")
+        # The process's CPU time (all its threads): on a CPU device shared with other jobs,
+        # steadier than the wall clock, which counts the time other processes held the cores.
+        cpu_ratio = result["gb"]["cpu_s_per_step"] / ours["cpu_s_per_step"] if "gb" in result else float("nan")
         memory = ours["device_bytes"] if args.platform == "CUDA" else ours["host_bytes"]
         bandwidth = args.bandwidth or next((v for k, v in BANDWIDTH.items() if k in ours["device"]), 0.0)
         moved = pass_bytes(ours["info"], args.precision) / ours["s_per_step"] / 1e9
-        rows.append(dict(model=model, n=n, ns=ns, rate=1e9 / ns, gb_ns=gb_ns, ratio=gb_ns / ns, agree=agree,
+        rows.append(dict(model=model, n=n, ns=ns, rate=1e9 / ns, gb_ns=gb_ns, ratio=gb_ns / ns, cpu_ratio=cpu_ratio, agree=agree,
                          memory=memory, gbs=moved, fraction=moved / bandwidth if bandwidth else float("nan"),
                          device=ours["device"]))
     device = rows[0]["device"] if rows else ""
     lines = ["Platform %s, precision %s, device: %s" % (args.platform, args.precision, device), "",
-             "| model | N | ns / particle-step | particle-steps / s | CustomGBForce ns | speed-up | energy vs GB | bytes / particle | pass GB/s | of peak |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| model | N | ns / particle-step | particle-steps / s | CustomGBForce ns | speed-up | CPU-time speed-up | energy vs GB | bytes / particle | pass GB/s | of peak |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append("| %s | %d | %.4g | %.3g | %.4g | %.2f | %s | %.0f | %.3g | %s |" % (
-            r["model"], r["n"], r["ns"], r["rate"], r["gb_ns"], r["ratio"], r["agree"] or "-", r["memory"], r["gbs"],
+        lines.append("| %s | %d | %.4g | %.3g | %.4g | %.2f | %.2f | %s | %.0f | %.3g | %s |" % (
+            r["model"], r["n"], r["ns"], r["rate"], r["gb_ns"], r["ratio"], r["cpu_ratio"], r["agree"] or "-", r["memory"], r["gbs"],
             "%.1f%%" % (100 * r["fraction"]) if r["fraction"] == r["fraction"] else "-"))
     text = "\n".join(lines)
     print(text)
