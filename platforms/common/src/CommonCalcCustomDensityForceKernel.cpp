@@ -38,8 +38,8 @@ namespace {
 /** Threads per work group of the tile passes: one per atom of a block. */
 const int TileSize = 32;
 
-/** Status slots (densityCommon.cc): STATUS_MOVED and STATUS_SIZE. */
-const int StatusMoved = 6, StatusSize = 7;
+/** Status slots (densityCommon.cc): STATUS_MOVED, STATUS_TILE_PAIRS, STATUS_LIST_OVERFLOW and STATUS_SIZE. */
+const int StatusMoved = 6, StatusTilePairs = 7, StatusListOverflow = 8, StatusSize = 9;
 
 /** The skin of the candidate block pairs, as a fraction of the cutoff: candidates within
  * cutoff (1 + SkinFraction), rebuilt when an atom has moved 0.95 of half the skin (the 5%
@@ -178,6 +178,11 @@ void CommonCalcCustomDensityForceKernel::initialize(const System& system, const 
     blockPairs.initialize(cc, 1, 2 * sizeof(int), "densityBlockPairs");
     candidatePairs.initialize(cc, 1, 2 * sizeof(int), "densityCandidateBlockPairs");
     candidateStart.initialize<int>(cc, numBlocks + 1, "densityCandidateStart");
+    // The serial walk's pair lists (one range per candidate; sized when they are built).
+    tilePairRange.initialize(cc, 1, 2 * sizeof(int), "densityTilePairRange");
+    tilePairs.initialize<int>(cc, 1, "densityTilePairs");
+    maxTilePairs = 1;
+    numTilePairs = 0;
     referencePositions.initialize(cc, padded, 4 * realSize, "densityReferencePositions");
     skin = (method == CustomDensityForce::NoCutoff ? 0.0 : SkinFraction * cutoff);
     maxMove = (method == CustomDensityForce::NoCutoff ? 1e30 : 0.95 * 0.5 * skin);
@@ -296,6 +301,13 @@ void CommonCalcCustomDensityForceKernel::rebuildNeighbors(ContextImpl& context) 
     if (numCandidates > candidatePairs.getSize()) {
         candidatePairs.resize(numCandidates);
         blockPairs.resize(numCandidates);
+        tilePairRange.resize(numCandidates);
+    }
+    // The pair lists are built on the device in the next evaluation (storeReference); a first
+    // guess of their size, enlarged there if they do not fit.
+    if (hasTileLists() && tilePairs.getSize() < 32LL * numCandidates) {
+        maxTilePairs = 32 * numCandidates;
+        tilePairs.resize(maxTilePairs);
     }
     list.resize(candidatePairs.getSize(), mm_int2(0, 0));  // an upload fills the whole array
     candidatePairs.upload(list.data());
@@ -345,6 +357,7 @@ map<string, string> CommonCalcCustomDensityForceKernel::programDefines() const {
         defines["USE_CUTOFF"] = "1";
         defines["CUTOFF"] = cc.doubleToString(cutoff);
         defines["CUTOFF_SQUARED"] = cc.doubleToString(cutoff * cutoff);
+        defines["DENSITY_LIST_REACH"] = cc.doubleToString(cutoff + skin);
     }
     if (method == CustomDensityForce::CutoffPeriodic)
         defines["USE_PERIODIC"] = "1";
@@ -621,12 +634,14 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
         writeSourcesAndStop(sourceFolder, defines);
     string suffix = serialTiles ? "Serial" : "";
     ComputeProgram program = cc.compileProgram(generateSource(false), defines);
-    gatherKernel = program->createKernel("gatherPositions");
-    boundsKernel = program->createKernel("findBlockBounds");
-    pairsKernel = program->createKernel("findBlockPairs");
-    densityKernel = program->createKernel("computeDensities" + suffix);
-    embeddingKernel = program->createKernel("computeEmbedding");
-    forceKernel = program->createKernel("computeForces" + suffix);
+    gatherKernel.create(program, "gatherPositions");
+    boundsKernel.create(program, "findBlockBounds");
+    pairsKernel.create(program, "findBlockPairs");
+    densityKernel.create(program, "computeDensities" + suffix);
+    embeddingKernel.create(program, "computeEmbedding");
+    forceKernel.create(program, "computeForces" + suffix);
+    if (hasTileLists())
+        tileListKernel.create(program, "findTilePairsSerial");
 
     bool derivatives = !model->getDerivativeNames().empty();
     virialFixed.initialize<long long>(cc, 6 * padded, "densityVirials");
@@ -634,43 +649,58 @@ void CommonCalcCustomDensityForceKernel::compilePrograms() {
     particleEnergy.initialize(cc, padded, rho.getElementSize(), "densityParticleEnergies");
 
     // Argument lists (the device functions' order); box arguments are set per evaluation.
-    gatherKernel->addArg(cc.getPosq());
-    gatherKernel->addArg(sortedToDeviceArray);
-    gatherKernel->addArg(sortedPositions);
-    gatherKernel->addArg(status);
-    boundsKernel->addArg(sortedPositions);
-    boundsKernel->addArg(blockCenter);
-    boundsKernel->addArg(blockHalfWidth);
-    boundsKernel->addArg(status);
-    boundsKernel->addArg(referencePositions);
-    boundsKernel->addArg(1);  // storeReference, set per evaluation
+    gatherKernel.add(cc.getPosq());
+    gatherKernel.add(sortedToDeviceArray);
+    gatherKernel.add(sortedPositions);
+    gatherKernel.add(status);
+    boundsKernel.add(sortedPositions);
+    boundsKernel.add(blockCenter);
+    boundsKernel.add(blockHalfWidth);
+    boundsKernel.add(status);
+    boundsKernel.add(referencePositions);
+    boundsKernel.add(DensityKernelArguments::StoreReference, 1);  // set per evaluation
     if (cc.getUseDoublePrecision())
-        boundsKernel->addArg(maxMove * maxMove);
+        boundsKernel.add(maxMove * maxMove);
     else
-        boundsKernel->addArg((float) (maxMove * maxMove));
+        boundsKernel.add((float) (maxMove * maxMove));
     addBoxArgs(boundsKernel);
 
-    pairsKernel->addArg(blockCenter);
-    pairsKernel->addArg(blockHalfWidth);
-    pairsKernel->addArg(candidatePairs);
-    pairsKernel->addArg(numCandidates);
-    pairsKernel->addArg(blockPairs);
-    pairsKernel->addArg(status);
-    pairsKernel->addArg(maxBlockPairs);
+    pairsKernel.add(blockCenter);
+    pairsKernel.add(blockHalfWidth);
+    pairsKernel.add(candidatePairs);
+    pairsKernel.add(DensityKernelArguments::NumCandidates, numCandidates);
+    pairsKernel.add(blockPairs);
+    pairsKernel.add(status);
+    pairsKernel.add(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
     addBoxArgs(pairsKernel);
 
-    densityKernel->addArg(sortedPositions);
-    densityKernel->addArg(particleType);
-    densityKernel->addArg(particleWeight);
+    if (hasTileLists()) {
+        tileListKernel.add(sortedPositions);
+        tileListKernel.add(candidatePairs);
+        tileListKernel.add(candidateStart);
+        tileListKernel.add(blockCenter);
+        tileListKernel.add(blockHalfWidth);
+        tileListKernel.add(tilePairRange);
+        tileListKernel.add(tilePairs);
+        tileListKernel.add(status);
+        tileListKernel.add(DensityKernelArguments::MaxTilePairs, maxTilePairs);
+        addBoxArgs(tileListKernel);
+    }
+
+    densityKernel.add(sortedPositions);
+    densityKernel.add(particleType);
+    densityKernel.add(particleWeight);
     // The warp walk's tiles are findBlockPairs' list; the serial walk prunes the candidates itself.
-    densityKernel->addArg(serialTiles ? candidatePairs : blockPairs);
-    densityKernel->addArg(candidateStart);
-    densityKernel->addArg(blockCenter);
-    densityKernel->addArg(blockHalfWidth);
-    densityKernel->addArg(status);
-    densityKernel->addArg(maxBlockPairs);
-    densityKernel->addArg(rhoFixed);
-    densityKernel->addArg(globals);
+    densityKernel.add(serialTiles ? candidatePairs : blockPairs);
+    densityKernel.add(candidateStart);
+    densityKernel.add(blockCenter);
+    densityKernel.add(blockHalfWidth);
+    densityKernel.add(tilePairRange);
+    densityKernel.add(tilePairs);
+    densityKernel.add(status);
+    densityKernel.add(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+    densityKernel.add(rhoFixed);
+    densityKernel.add(globals);
     addBoxArgs(densityKernel);
     addTableArgs(densityKernel);
     addEmbeddingArgs(embeddingKernel, cc.getEnergyBuffer(), derivatives);
@@ -708,77 +738,87 @@ void CommonCalcCustomDensityForceKernel::writeSourcesAndStop(const string& folde
                           " (OPENMM_DENSITY_GPU_SOURCE_DIR is set: nothing compiled)");
 }
 
-void CommonCalcCustomDensityForceKernel::addBoxArgs(ComputeKernel& kernel) {
+void CommonCalcCustomDensityForceKernel::addBoxArgs(DensityKernelArguments& kernel) {
+    kernel.mark(DensityKernelArguments::Box);
     for (int k = 0; k < 5; k++) {
         if (cc.getUseDoublePrecision())
-            kernel->addArg(mm_double4(0, 0, 0, 0));
+            kernel.add(mm_double4(0, 0, 0, 0));
         else
-            kernel->addArg(mm_float4(0, 0, 0, 0));
+            kernel.add(mm_float4(0, 0, 0, 0));
     }
 }
 
-void CommonCalcCustomDensityForceKernel::addTableArgs(ComputeKernel& kernel) {
+void CommonCalcCustomDensityForceKernel::addTableArgs(DensityKernelArguments& kernel) {
     for (ComputeArray& table : tableArrays)
-        kernel->addArg(table);
+        kernel.add(table);
 }
 
-void CommonCalcCustomDensityForceKernel::addEmbeddingArgs(ComputeKernel& kernel, ArrayInterface& energy, bool withDerivatives) {
-    kernel->addArg(particleType);
-    kernel->addArg(particleWeight);
-    kernel->addArg(rhoFixed);
-    kernel->addArg(rho);
-    kernel->addArg(dFdrho);
-    kernel->addArg(status);
-    kernel->addArg(maxBlockPairs);
-    kernel->addArg(energy);
-    kernel->addArg(particleEnergy);
-    kernel->addArg(globals);
+void CommonCalcCustomDensityForceKernel::addEmbeddingArgs(DensityKernelArguments& kernel, ArrayInterface& energy, bool withDerivatives) {
+    kernel.add(particleType);
+    kernel.add(particleWeight);
+    kernel.add(rhoFixed);
+    kernel.add(rho);
+    kernel.add(dFdrho);
+    kernel.add(status);
+    kernel.add(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+    kernel.add(energy);
+    kernel.add(particleEnergy);
+    kernel.add(globals);
     if (withDerivatives)
-        kernel->addArg(cc.getEnergyParamDerivBuffer());
+        kernel.add(cc.getEnergyParamDerivBuffer());
     addTableArgs(kernel);
 }
 
-void CommonCalcCustomDensityForceKernel::addForceArgs(ComputeKernel& kernel, ArrayInterface& forces, ArrayInterface& energy,
+void CommonCalcCustomDensityForceKernel::addForceArgs(DensityKernelArguments& kernel, ArrayInterface& forces, ArrayInterface& energy,
                                                       bool withDerivatives) {
-    kernel->addArg(sortedPositions);
-    kernel->addArg(particleType);
-    kernel->addArg(particleWeight);
-    kernel->addArg(serialTiles ? candidatePairs : blockPairs);
-    kernel->addArg(candidateStart);
-    kernel->addArg(blockCenter);
-    kernel->addArg(blockHalfWidth);
-    kernel->addArg(status);
-    kernel->addArg(maxBlockPairs);
-    kernel->addArg(dFdrho);
-    kernel->addArg(forces);
-    kernel->addArg(sortedToDeviceArray);
-    kernel->addArg(energy);
-    kernel->addArg(virialFixed);
-    kernel->addArg(pairEnergyFixed);
-    kernel->addArg(globals);
+    kernel.add(sortedPositions);
+    kernel.add(particleType);
+    kernel.add(particleWeight);
+    kernel.add(serialTiles ? candidatePairs : blockPairs);
+    kernel.add(candidateStart);
+    kernel.add(blockCenter);
+    kernel.add(blockHalfWidth);
+    kernel.add(tilePairRange);
+    kernel.add(tilePairs);
+    kernel.add(status);
+    kernel.add(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+    kernel.add(dFdrho);
+    kernel.add(forces);
+    kernel.add(sortedToDeviceArray);
+    kernel.add(energy);
+    kernel.add(virialFixed);
+    kernel.add(pairEnergyFixed);
+    kernel.add(globals);
     addBoxArgs(kernel);
     if (withDerivatives)
-        kernel->addArg(cc.getEnergyParamDerivBuffer());
+        kernel.add(cc.getEnergyParamDerivBuffer());
     addTableArgs(kernel);
 }
 
-void CommonCalcCustomDensityForceKernel::setBoxArguments(ComputeKernel& kernel, int firstIndex) {
+int DensityKernelArguments::indexOf(Role role) const {
+    if (index[role] < 0)
+        throw OpenMMException("CustomDensityForce: internal error: a kernel argument set by role was never added");
+    return index[role];
+}
+
+void CommonCalcCustomDensityForceKernel::setBoxArguments(DensityKernelArguments& kernel) {
+    const DensityKernelArguments::Role box = DensityKernelArguments::Box;
     Vec3 a, b, c;
     cc.getPeriodicBoxVectors(a, b, c);
     double size[3] = {a[0], b[1], c[2]};
     if (cc.getUseDoublePrecision()) {
-        kernel->setArg(firstIndex, mm_double4(size[0], size[1], size[2], 0));
-        kernel->setArg(firstIndex + 1, mm_double4(1 / size[0], 1 / size[1], 1 / size[2], 0));
-        kernel->setArg(firstIndex + 2, mm_double4(a[0], a[1], a[2], 0));
-        kernel->setArg(firstIndex + 3, mm_double4(b[0], b[1], b[2], 0));
-        kernel->setArg(firstIndex + 4, mm_double4(c[0], c[1], c[2], 0));
+        kernel.set(box, mm_double4(size[0], size[1], size[2], 0));
+        kernel.set(box, mm_double4(1 / size[0], 1 / size[1], 1 / size[2], 0), 1);
+        kernel.set(box, mm_double4(a[0], a[1], a[2], 0), 2);
+        kernel.set(box, mm_double4(b[0], b[1], b[2], 0), 3);
+        kernel.set(box, mm_double4(c[0], c[1], c[2], 0), 4);
     }
     else {
-        kernel->setArg(firstIndex, mm_float4(size[0], size[1], size[2], 0));
-        kernel->setArg(firstIndex + 1, mm_float4(1 / size[0], 1 / size[1], 1 / size[2], 0));
-        kernel->setArg(firstIndex + 2, mm_float4(a[0], a[1], a[2], 0));
-        kernel->setArg(firstIndex + 3, mm_float4(b[0], b[1], b[2], 0));
-        kernel->setArg(firstIndex + 4, mm_float4(c[0], c[1], c[2], 0));
+        kernel.set(box, mm_float4(size[0], size[1], size[2], 0));
+        kernel.set(box, mm_float4(1 / size[0], 1 / size[1], 1 / size[2], 0), 1);
+        kernel.set(box, mm_float4(a[0], a[1], a[2], 0), 2);
+        kernel.set(box, mm_float4(b[0], b[1], b[2], 0), 3);
+        kernel.set(box, mm_float4(c[0], c[1], c[2], 0), 4);
     }
 }
 
@@ -794,8 +834,8 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         defines["PER_PARTICLE_OUTPUT"] = "1";
         defines["PER_PARTICLE_ENERGY"] = "1";
         ComputeProgram program = cc.compileProgram(generateSource(true), defines);
-        analysisEmbeddingKernel = program->createKernel("computeEmbedding");
-        analysisForceKernel = program->createKernel(serialTiles ? "computeForcesSerial" : "computeForces");
+        analysisEmbeddingKernel.create(program, "computeEmbedding");
+        analysisForceKernel.create(program, serialTiles ? "computeForcesSerial" : "computeForces");
         scratchForces.initialize<long long>(cc, 3 * cc.getPaddedNumAtoms(), "densityScratchForces");
         scratchEnergy.initialize(cc, cc.getEnergyBuffer().getSize(), cc.getEnergyBuffer().getElementSize(), "densityScratchEnergy");
         // The same argument lists as the main kernels, without energy derivatives.
@@ -817,23 +857,26 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
         boxChanged = boxChanged || box[k] != candidateBox[k];
     if (needSort || (method == CustomDensityForce::CutoffPeriodic && boxChanged))
         rebuildNeighbors(context);
-    // The box arguments' first index in each kernel's list (see compilePrograms).
-    setBoxArguments(boundsKernel, 7);
-    setBoxArguments(pairsKernel, 7);
-    setBoxArguments(densityKernel, 11);
-    ComputeKernel& embedding = (passes == ForcesAndEnergy ? embeddingKernel : analysisEmbeddingKernel);
-    ComputeKernel& forces = (passes == ForcesAndEnergy ? forceKernel : analysisForceKernel);
+    setBoxArguments(boundsKernel);
+    setBoxArguments(pairsKernel);
+    setBoxArguments(densityKernel);
+    if (hasTileLists())
+        setBoxArguments(tileListKernel);
+    DensityKernelArguments& embedding = (passes == ForcesAndEnergy ? embeddingKernel : analysisEmbeddingKernel);
+    DensityKernelArguments& forces = (passes == ForcesAndEnergy ? forceKernel : analysisForceKernel);
     if (passes != DensitiesOnly)
-        setBoxArguments(forces, 16);
+        setBoxArguments(forces);
     // As many threads as the context's energy buffer has slots (each thread adds to its own).
     int numThreads = std::max<int>(TileSize, (int) (cc.getEnergyBuffer().getSize() / TileSize * TileSize));
     while (true) {
-        boundsKernel->setArg(5, storeReference ? 1 : 0);
-        pairsKernel->setArg(3, numCandidates);
-        pairsKernel->setArg(6, maxBlockPairs);
-        densityKernel->setArg(8, maxBlockPairs);
-        embedding->setArg(6, maxBlockPairs);
-        forces->setArg(8, maxBlockPairs);
+        boundsKernel.set(DensityKernelArguments::StoreReference, storeReference ? 1 : 0);
+        pairsKernel.set(DensityKernelArguments::NumCandidates, numCandidates);
+        pairsKernel.set(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+        densityKernel.set(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+        embedding.set(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+        forces.set(DensityKernelArguments::MaxBlockPairs, maxBlockPairs);
+        if (hasTileLists())
+            tileListKernel.set(DensityKernelArguments::MaxTilePairs, maxTilePairs);
         cc.clearBuffer(rhoFixed);
         if (passes == PerParticle) {
             cc.clearBuffer(virialFixed);
@@ -853,16 +896,20 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
             status.download(result);
             profileMs[name] += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
         };
-        timed("gather", [&] { gatherKernel->execute(cc.getPaddedNumAtoms()); });
-        timed("bounds", [&] { boundsKernel->execute(numBlocks); });
+        timed("gather", [&] { gatherKernel.execute(cc.getPaddedNumAtoms()); });
+        timed("bounds", [&] { boundsKernel.execute(numBlocks); });
+        // New candidates: the serial walk's pair lists, from the positions just stored as the reference.
+        bool buildLists = storeReference && hasTileLists();
+        if (buildLists)
+            timed("tileLists", [&] { tileListKernel.execute(numThreads, 1); });
         // The serial walk tests the candidates itself (the list only for the profile's counts).
         if (!serialTiles || profile)
-            timed("blockPairs", [&] { pairsKernel->execute(std::max(1, numCandidates)); });
+            timed("blockPairs", [&] { pairsKernel.execute(std::max(1, numCandidates)); });
         int tileGroup = serialTiles ? 1 : TileSize;
-        timed("density", [&] { densityKernel->execute(numThreads, tileGroup); });
-        timed("embedding", [&] { embedding->execute(numThreads); });
+        timed("density", [&] { densityKernel.execute(numThreads, tileGroup); });
+        timed("embedding", [&] { embedding.execute(numThreads); });
         if (passes != DensitiesOnly)
-            timed("forces", [&] { forces->execute(numThreads, tileGroup); });
+            timed("forces", [&] { forces.execute(numThreads, tileGroup); });
         status.download(result);
         if (result[StatusMoved] != 0) {
             // Some atom moved half the skin: nothing was added anywhere (the passes check);
@@ -870,11 +917,20 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
             rebuildNeighbors(context);
             continue;
         }
+        if (buildLists && result[StatusListOverflow] != 0) {
+            // The pair lists did not fit: nothing was added anywhere; a larger array, and the
+            // lists and the evaluation again.
+            maxTilePairs = (int) std::min<long long>(std::numeric_limits<int>::max(), (long long) (1.2 * result[StatusTilePairs]) + 1024);
+            tilePairs.resize(maxTilePairs);
+            continue;
+        }
         if (result[0] <= maxBlockPairs) {
+            if (buildLists)
+                numTilePairs = result[StatusTilePairs];
             storeReference = false;
             long long bytes = 0;
             for (ComputeArray* array : {&particleType, &particleWeight, &rhoFixed, &rho, &dFdrho, &blockCenter, &blockHalfWidth,
-                                        &blockPairs, &candidatePairs, &candidateStart, &referencePositions, &status, &globals, &virialFixed, &pairEnergyFixed, &particleEnergy,
+                                        &blockPairs, &candidatePairs, &candidateStart, &referencePositions, &tilePairRange, &tilePairs, &status, &globals, &virialFixed, &pairEnergyFixed, &particleEnergy,
                                         &scratchForces, &scratchEnergy, &sortedPositions, &sortedToDeviceArray})
                 if (array->isInitialized())
                     bytes += (long long) array->getSize() * array->getElementSize();
@@ -886,6 +942,8 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
                 lastDiagnostics["blockPairs"] = std::to_string(result[0]);
             lastDiagnostics["maxBlockPairs"] = std::to_string(maxBlockPairs);
             lastDiagnostics["candidateBlockPairs"] = std::to_string(numCandidates);
+            if (hasTileLists())
+                lastDiagnostics["tilePairsListed"] = std::to_string(numTilePairs);
             lastDiagnostics["neighborRebuilds"] = std::to_string(rebuilds);
             lastDiagnostics["skin"] = std::to_string(skin);
             lastDiagnostics["deviceBytes"] = std::to_string(bytes);
@@ -907,10 +965,15 @@ void CommonCalcCustomDensityForceKernel::runPasses(ContextImpl& context, Passes 
     }
 }
 
+bool CommonCalcCustomDensityForceKernel::hasTileLists() const {
+    return serialTiles && method != CustomDensityForce::NoCutoff;
+}
+
 void CommonCalcCustomDensityForceKernel::countTilePairs() {
     // Profiling only (O(tiles x 1024) on the host): of the atom pairs of the listed tiles, how
-    // many the serial walk computes a distance for (near both boxes) and how many are within
-    // the cutoff, the work that counts.
+    // many the serial walk computes a distance for (with pair lists, the listed pairs of the
+    // tiles near now; without, those near both boxes) and how many are within the cutoff, the
+    // work that counts.
     vector<int> result;
     status.download(result);
     vector<mm_int2> pairs;
@@ -938,6 +1001,18 @@ void CommonCalcCustomDensityForceKernel::countTilePairs() {
         return method == CustomDensityForce::NoCutoff || blockBoxesNear(BlockBox{p, Vec3()}, BlockBox{center[block], halfWidth[block]}, periodicBox, cutoff);
     };
     long long visited = 0, walked = 0, inside = 0;
+    if (hasTileLists()) {
+        // The serial walk computes a distance for the listed pairs of the candidates whose
+        // boxes are near now.
+        vector<mm_int2> candidates, ranges;
+        candidatePairs.download(candidates);
+        tilePairRange.download(ranges);
+        for (int c = 0; c < numCandidates; c++) {
+            int x = candidates[c].x, y = candidates[c].y;
+            if (x == y || blockBoxesNear(BlockBox{center[x], halfWidth[x]}, BlockBox{center[y], halfWidth[y]}, periodicBox, cutoff))
+                walked += ranges[c].y;
+        }
+    }
     for (int t = 0; t < result[0] && t < (int) pairs.size(); t++)
         for (int a = 0; a < TileSize; a++)
             for (int b = 0; b < TileSize; b++) {
@@ -945,7 +1020,8 @@ void CommonCalcCustomDensityForceKernel::countTilePairs() {
                 if (i >= numAtoms || j >= numAtoms || (x == y && b <= a))
                     continue;
                 visited++;
-                walked += (x == y || (nearBox(pos[i], y) && nearBox(pos[j], x)));
+                if (!hasTileLists())
+                    walked += (x == y || (nearBox(pos[i], y) && nearBox(pos[j], x)));
                 Vec3 d = pos[j] - pos[i];
                 if (periodicBox != NULL)
                     d = minimumImage(d, box);
