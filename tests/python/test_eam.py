@@ -249,3 +249,45 @@ def test_xml_round_trip():
     _, e1, f1 = openmm_state(system, x)
     _, e2, f2 = openmm_state(copy, x)
     assert e1 == e2 and numpy.array_equal(f1, f2)
+
+
+def test_simulation_checkpoint_continues_bitwise(platform, tmp_path):
+    """An EAM crystal in openmm.app.Simulation at 300 K: saveCheckpoint at step 20, 60 more steps,
+    then loadCheckpoint (into the same Simulation and into a new one) and the same 60 steps give
+    the same positions and velocities to the last bit.  On CPU the restored run's neighbour list
+    is built from the positions at the checkpoint, the original's some steps earlier: the kernel's
+    sums must not depend on that (its canonical list)."""
+    cu = eam.EAMPotential(potential_path("Cu_u3.eam"))
+    x, L = fcc(3.615, 4, seed=7, amplitude=0.05)
+    topology = topology_of(["Cu"] * len(x), L)
+
+    def simulation():
+        system = cu.createSystem(topology)
+        integrator = openmm.VerletIntegrator(0.002 * unit.picoseconds)
+        sim = app.Simulation(topology, system, integrator, platform)
+        sim.context.setPositions(x * 0.1)
+        return sim
+
+    def state(sim):
+        s = sim.context.getState(getPositions=True, getVelocities=True)
+        return (s.getPositions(asNumpy=True).value_in_unit(unit.nanometer),
+                s.getVelocities(asNumpy=True).value_in_unit(unit.nanometer / unit.picosecond))
+
+    sim = simulation()
+    sim.context.setVelocitiesToTemperature(300 * unit.kelvin, 3)
+    sim.step(20)
+    path = str(tmp_path / "cu.chk")
+    sim.saveCheckpoint(path)
+    sim.step(60)
+    original = state(sim)
+    sim.loadCheckpoint(path)
+    sim.step(60)
+    again = state(sim)
+    other = simulation()
+    other.loadCheckpoint(path)
+    other.step(60)
+    restored = state(other)
+    for what, got in (("the same Simulation", again), ("a new Simulation", restored)):
+        for name, a, b in zip(("positions", "velocities"), original, got):
+            assert numpy.array_equal(a, b), "%s after loadCheckpoint into %s: %s differ by up to %g" % (
+                platform.getName(), what, name, numpy.abs(a - b).max())
