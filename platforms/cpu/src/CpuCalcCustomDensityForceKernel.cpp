@@ -856,6 +856,7 @@ size_t CpuCalcCustomDensityForceKernel::getMemoryBytes() const {
     bytes += (sortedType.capacity() + rank.capacity()) * sizeof(int);
     for (const ThreadData& data : threadData)
         bytes += (data.rho.capacity() + data.virial.capacity() + data.scratch.capacity()) * sizeof(double) + data.force.capacityBytes() +
-                 data.near.capacity() * sizeof(NearPair);
+                 data.near.capacity() * sizeof(NearPair) + data.within.neighbors.capacity() * sizeof(int) +
+                 data.within.segments.capacity() * sizeof(Segment);
     return bytes;
 }

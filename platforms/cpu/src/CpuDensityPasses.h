@@ -167,7 +167,7 @@ struct NearPair {
 /**
  * The listed pairs within the cutoff now, segment by segment in the list's order, each segment
  * padded to a multiple of the vector width with the dummy.  neighbors is grown as needed and
- * never cleared (entries past the last segment are unspecified).
+ * never cleared or shrunk (entries past the last segment are unspecified).
  */
 struct PairsWithin {
     std::vector<Segment> segments;

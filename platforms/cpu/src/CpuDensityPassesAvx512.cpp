@@ -157,7 +157,7 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
     const __m512d cutoff2 = _mm512_set1_pd(tables.cutoff2), rlo2 = _mm512_set1_pd(tables.rlo2);
     alignas(64) int offset[8], rowOffset[Block], base[8];
     alignas(64) double st[Block], sr2[Block], sm[Block];
-    reserveWithin(segments, numSegments, 8, inCutoff);
+    inCutoff.segments.clear();
     int used = 0;
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
@@ -171,7 +171,7 @@ void densityPassExplicit(const Particles& p, const Tables& tables, const Segment
         // The terms of rho_i of the pairs within the cutoff, in list order (scratch), and
         // those pairs (within, for pass 2): compress-stored, so that a term's place is its rank.
         double* selfTerms = scratch;
-        int* out = inCutoff.neighbors.data() + used;
+        int* out = roomWithin(inCutoff, used, count, 8);
         int kept = 0;
         int nearCount = 0;
         for (int from = 0; from < count; from += Block) {

@@ -49,14 +49,17 @@ void collectNearPairs(const Particles& p, const Tables& tables, const Segment& s
     }
 }
 
-// Room in inCutoff.neighbors for every listed pair and each segment's padding.
-inline void reserveWithin(const Segment* segments, int numSegments, int width, PairsWithin& inCutoff) {
-    inCutoff.segments.clear();
-    size_t capacity = 0;
-    for (int s = 0; s < numSegments; s++)
-        capacity += segments[s].end - segments[s].start + width;
-    if (inCutoff.neighbors.size() < capacity)
-        inCutoff.neighbors.resize(capacity);  // (grown, never cleared: no zeroing per evaluation)
+// Room in inCutoff.neighbors for a segment of count entries (and its padding) from used on:
+// grown by a quarter when short, never shrunk or cleared (no zeroing per evaluation), so that
+// it holds about the pairs within the cutoff, not every listed pair.
+inline int* roomWithin(PairsWithin& inCutoff, int used, int count, int width) {
+    const size_t needed = (size_t) used + count + width;
+    if (inCutoff.neighbors.size() < needed) {
+        const size_t size = std::max(needed, inCutoff.neighbors.size() + inCutoff.neighbors.size() / 4);
+        inCutoff.neighbors.reserve(size);  // (exactly: resize alone would double the capacity)
+        inCutoff.neighbors.resize(size);
+    }
+    return inCutoff.neighbors.data() + used;
 }
 
 // Close a segment of within holding kept pairs from used on: pad it to the vector width.
@@ -84,7 +87,7 @@ void densityPass(const Particles& p, const Tables& tables, const Segment* segmen
     const double* __restrict box = p.box;
     const double cutoff2 = tables.cutoff2, rlo2 = tables.rlo2, rlo = tables.rlo, invdr = tables.invdr, top = tables.n;
     const int last = tables.n - 1, single = tables.pairOffset[0], dummy = p.dummy;
-    reserveWithin(segments, numSegments, CPU_DENSITY_VARIANT_WIDTH, inCutoff);
+    inCutoff.segments.clear();
     int used = 0;
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
@@ -122,7 +125,7 @@ void densityPass(const Particles& p, const Tables& tables, const Segment* segmen
         }
         // Scatter to the neighbours; the pairs within the cutoff (and their terms of rho_i)
         // moved to the front, for pass 2 and for the sum below.
-        int* __restrict out = inCutoff.neighbors.data() + used;
+        int* __restrict out = roomWithin(inCutoff, used, count, CPU_DENSITY_VARIANT_WIDTH);
         int kept = 0;
         for (int k = 0; k < count; k++) {
             rho[js[k]] += toNeighbor[k];
@@ -307,7 +310,7 @@ void compactPairs(const Particles& p, double cutoff2, const Segment* segments, i
     const double* __restrict box = p.box;
     const int dummy = p.dummy;
     double* __restrict keep = scratch;
-    reserveWithin(segments, numSegments, CPU_DENSITY_VARIANT_WIDTH, inCutoff);
+    inCutoff.segments.clear();
     int used = 0;
     for (int s = 0; s < numSegments; s++) {
         const Segment& segment = segments[s];
@@ -324,7 +327,7 @@ void compactPairs(const Particles& p, double cutoff2, const Segment* segments, i
                 minimumImage(box, dx, dy, dz);
             keep[k] = ((dx * dx + dy * dy + dz * dz < cutoff2) & (j != dummy) ? 1.0 : 0.0);
         }
-        int* out = inCutoff.neighbors.data() + used;
+        int* out = roomWithin(inCutoff, used, count, CPU_DENSITY_VARIANT_WIDTH);
         int kept = 0;
         for (int k = 0; k < count; k++) {
             out[kept] = js[k];
