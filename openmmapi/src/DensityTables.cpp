@@ -212,6 +212,17 @@ DensityTables::GridCheck DensityTables::tryGrid(DensityExpressions& expressions,
         invalidWhy = "the distinct functions of the type pairs would take more than MaxTableBytes";
         return check;
     }
+    if (dr > resolution * (1 + 1e-9)) {
+        // Wider than a tabulated function's knots: every interval would be flagged (below),
+        // so the functions are not evaluated.
+        storage.clear();
+        coefficients = nullptr;
+        worstPlace.clear();
+        flaggedPlaces.clear();
+        check.flagged = n;
+        check.excess = infinity;
+        return check;
+    }
     storage.assign(perPair * blocks.size() + 8, 0.0);
     coefficients = storage.data();
     while (reinterpret_cast<std::uintptr_t>(coefficients) % 64 != 0)
@@ -453,9 +464,10 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
     double bestRlo = 0;
     int bestIntervals = 0;
     bool bestTimesR = false, timesR = false;
-    // Try a grid; true when there is no point refining it further.
+    // Try a grid; true when there is no point refining it further.  A grid must have fewer
+    // intervals than the best so far, except that phi ties with r phi (the probe below).
     auto consider = [&](double rloValue, int intervals) {
-        if (invalid || (bestIntervals > 0 && intervals >= bestIntervals))
+        if (invalid || (bestIntervals > 0 && (intervals > bestIntervals || (intervals == bestIntervals && !(bestTimesR && !timesR)))))
             return true;
         GridCheck check = tryGrid(expressions, cutoff, rloValue, intervals, timesR);
         if (verbose)
@@ -476,29 +488,47 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
         return false;
     };
     // phi itself, then r phi (smoother where phi ~ 1/r, as in EAM: exact on the knots of a
-    // tabulated r phi), if some pair function is defined; the grid with fewer intervals wins.
+    // tabulated r phi), if some pair function is defined; the grid with fewer intervals wins
+    // (phi, on a tie).
     bool anyPair = false;
     for (int a = 0; a < expressions.getNumTypes(); a++)
         for (int b = 0; b < expressions.getNumTypes(); b++)
             anyPair |= expressions.hasPair(a, b);
+    // Grids through the knots of a tabulated function (spacing / split, ending at the cutoff)
+    // from a start, refined until one is accepted or there is no point.
+    auto knotGrids = [&](double start, double spacing) {
+        for (int split = 1; split <= MaxIntervals;) {
+            double dr = spacing / split;
+            int intervals = (int) std::floor((1.0 - start) * cutoff / dr + 1e-9);
+            if (intervals > MaxIntervals)
+                break;
+            if (intervals < 1) {
+                split *= 2;
+                continue;
+            }
+            if (consider(cutoff - intervals * dr, intervals))
+                break;
+            split = refine(split, lastExcess, 1);
+        }
+    };
+    // The probe: r phi on the grids through the first knots from the first start, the grids
+    // that the r phi pass tries first.  With EAM's phi = rphi(10 r) / (10 r) those grids
+    // hold r phi exactly, while no grid of phi meets the bound (the table's cubics divided by
+    // r, of rough tables above all): once the probe has a grid, the phi pass tries only grids
+    // with at most its intervals, and from the first start only (where the probe's grid is:
+    // the smallest rlo), instead of refining, start after start, up to MaxIntervals in vain
+    // (which took nearly all of the set-up time of an EAM potential).
+    // (The r phi pass skips these grids: it would find them as the probe did.)
+    const bool probe = anyPair && !knotSpacings.empty();
+    if (probe) {
+        timesR = true;
+        knotGrids(starts[0], knotSpacings[0]);
+    }
     for (timesR = false; !invalid; timesR = true) {
-        int bestBefore = bestIntervals;
         for (double start : starts) {
-            // Grids through the knots of tabulated functions, ending at the cutoff.
             for (double spacing : knotSpacings)
-                for (int split = 1; split <= MaxIntervals;) {
-                    double dr = spacing / split;
-                    int intervals = (int) std::floor((1.0 - start) * cutoff / dr + 1e-9);
-                    if (intervals > MaxIntervals)
-                        break;
-                    if (intervals < 1) {
-                        split *= 2;
-                        continue;
-                    }
-                    if (consider(cutoff - intervals * dr, intervals))
-                        break;
-                    split = refine(split, lastExcess, 1);
-                }
+                if (!(probe && timesR && start == starts[0] && spacing == knotSpacings[0]))
+                    knotGrids(start, spacing);
             // Uniform grids of 256 or more intervals.
             for (int intervals = 256; intervals <= MaxIntervals; intervals = refine(intervals, lastExcess, 16))
                 if (consider(start * cutoff, intervals))
@@ -506,7 +536,7 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
             if (invalid || (bestIntervals > 0 && bestIntervals <= SmallTable))
                 break;
         }
-        if (!anyPair || timesR || (bestIntervals > 0 && bestIntervals == bestBefore))
+        if (!anyPair || timesR)
             break;
     }
     if (!invalid && bestIntervals > 0) {

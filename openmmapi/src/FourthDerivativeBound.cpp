@@ -288,6 +288,8 @@ FourthDerivativeBound::FourthDerivativeBound(const DensityModel& model, const Le
         program.clear();  // no bound (e.g. an operation that cannot be differentiated)
     }
     scratch.resize(program.size());
+    for (const Step& step : program)
+        selects |= (step.op == Operation::SELECT);
 }
 
 int FourthDerivativeBound::flatten(const Lepton::ExpressionTreeNode& node, const string& variable) {
@@ -544,6 +546,13 @@ double FourthDerivativeBound::bound(double lo, double hi) {
             break;  // sec, csc, tan, cot, atan2: not bounded
         }
         r = (exact ? (bad(r) ? unknown : r) : widen(r));
+        // Every step is an operand of a later one up to the function (guard) or its fourth
+        // derivative (the last), and every operation but select is unbounded when an operand
+        // is: one unbounded step makes the result infinity (the test below), so stop here.
+        // (Most chunks of a grid through a table's knots cross a knot, where the table's
+        // cubics give no bound: this halves the time of the bounds there.)
+        if (!selects && bad(r))
+            return infinity;
         scratch[i] = Interval{r.lo, r.hi};
     }
     const Interval& top = scratch.back();

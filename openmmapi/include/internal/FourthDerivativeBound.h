@@ -78,6 +78,9 @@ private:
     Interval tableBound(const Table& table, int order, Interval u) const;
     std::vector<Step> program;  // the function (up to guard), then its fourth derivative
     int guard = -1;
+    // Whether the program selects (select(x, y, z)): the only operation whose result can be
+    // bounded when an operand is not; without one, bound() stops at the first unbounded step.
+    bool selects = false;
     std::vector<std::string> names;
     std::vector<Table> tables;
     std::map<std::string, int> tableIndex;
