@@ -109,6 +109,13 @@ void testBeyondTheTable() {
         ASSERT_EQUAL_TOL(fEnd + endSlope * (x - end), embedding.evaluate(x, &slope), 1e-13);
         ASSERT_EQUAL_TOL(endSlope, slope, 1e-14);
     }
+    // Far beyond, where rho / drho is out of int's range (a density from a damaged file: the
+    // interval index was converted to int before it was clamped, undefined, and on x86 the
+    // first cubic was evaluated there): still the line, and its slope.
+    for (double x : {1e12, 1e200}) {
+        ASSERT_EQUAL_TOL(fEnd + endSlope * (x - end), embedding.evaluate(x, &slope), 1e-13);
+        ASSERT_EQUAL_TOL(endSlope, slope, 1e-14);
+    }
     // Below zero the first cubic goes on.
     double below = embedding.evaluate(-0.05);
     ASSERT(std::isfinite(below));

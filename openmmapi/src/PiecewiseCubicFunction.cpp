@@ -23,8 +23,7 @@ double PiecewiseCubicFunction::evaluateSecondDerivative(double x) const {
         return 0.0;
     int n = getNumIntervals();
     double u = (x - origin) * inverseSpacing + 1.0;
-    int m = static_cast<int>(u);
-    m = (m < 1 ? 1 : (m > n ? n : m));
+    int m = (!(u >= 1.0) ? 1 : (u >= n ? n : static_cast<int>(u)));  // clamped before the conversion, as in evaluatePiecewiseCubic
     double t = u - m;
     if (t > 1.0)
         return 0.0;  // value and slope held beyond the end

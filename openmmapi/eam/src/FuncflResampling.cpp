@@ -13,8 +13,9 @@ std::vector<double> DensityPlugin::resampleFuncflTable(const std::vector<double>
         double x = m * h;
         // 1-based position in the file's table and the stencil's second point k (1-based).
         double p = x / fileSpacing + 1.0;
-        int k = static_cast<int>(p);
-        k = std::max(std::min(k, n - 2), 2);
+        // Clamped to [2, n - 2] before the conversion to int (undefined out of int's range: a
+        // file spacing far smaller than the grid's).
+        int k = (!(p >= 2.0) ? 2 : (p >= n - 2 ? n - 2 : static_cast<int>(p)));
         p -= k;
         p = std::min(p, 2.0);
         double w1 = -sixth * p * (p - 1.0) * (p - 2.0);

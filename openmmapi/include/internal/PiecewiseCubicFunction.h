@@ -34,8 +34,9 @@ inline double evaluatePiecewiseCubic(const double* c, int numIntervals, double o
         return 0.0;
     }
     double u = (x - origin) * inverseSpacing + 1.0;
-    int m = static_cast<int>(u);
-    m = (m < 1 ? 1 : (m > numIntervals ? numIntervals : m));
+    // The interval, clamped to [1, numIntervals] before the conversion to int (which is
+    // undefined for a u out of int's range: an x far outside the table, or infinite).
+    int m = (!(u >= 1.0) ? 1 : (u >= numIntervals ? numIntervals : static_cast<int>(u)));
     double t = u - m;
     t = (t < 1.0 ? t : 1.0);
     const double* a = c + 4 * (m - 1);
