@@ -3,6 +3,7 @@
 
 #include "PotentialFileTokenizer.h"
 #include "openmm/OpenMMException.h"
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -40,7 +41,9 @@ vector<PotentialFileTokenizer::Word> PotentialFileTokenizer::nextWords(int count
 
 void PotentialFileTokenizer::nextTable(vector<double>& values, int count, const string& what) {
     values.clear();
-    values.reserve(count);
+    // The count is the file's own (its header): a damaged one may claim billions of values in
+    // a short file, so room for them is not taken up front (the vector grows as values come).
+    values.reserve(std::min(count, 4096));
     vector<Word> words;
     while ((int) values.size() < count) {
         std::stringstream s;
