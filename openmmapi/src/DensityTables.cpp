@@ -464,10 +464,12 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
     double bestRlo = 0;
     int bestIntervals = 0;
     bool bestTimesR = false, timesR = false;
+    double bestStart = 0, currentStart = 0;
     // Try a grid; true when there is no point refining it further.  A grid must have fewer
-    // intervals than the best so far, except that phi ties with r phi (the probe below).
+    // intervals than the best so far, except that phi ties with r phi from the same start.
     auto consider = [&](double rloValue, int intervals) {
-        if (invalid || (bestIntervals > 0 && (intervals > bestIntervals || (intervals == bestIntervals && !(bestTimesR && !timesR)))))
+        if (invalid || (bestIntervals > 0 && (intervals > bestIntervals ||
+                                              (intervals == bestIntervals && !(bestTimesR && !timesR && bestStart == currentStart)))))
             return true;
         GridCheck check = tryGrid(expressions, cutoff, rloValue, intervals, timesR);
         if (verbose)
@@ -483,13 +485,17 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
             bestRlo = rloValue;
             bestIntervals = intervals;
             bestTimesR = timesR;
+            bestStart = currentStart;
             return true;
         }
         return false;
     };
-    // phi itself, then r phi (smoother where phi ~ 1/r, as in EAM: exact on the knots of a
-    // tabulated r phi), if some pair function is defined; the grid with fewer intervals wins
-    // (phi, on a tie).
+    // From each start, phi itself, then r phi (smoother where phi ~ 1/r, as in EAM: exact on
+    // the knots of a tabulated r phi), if some pair function is defined; the grid with fewer
+    // intervals wins (phi, on a tie).  Both are tried from a start before the next one: a
+    // grid of at most SmallTable intervals from the smallest rlo ends the search (trying phi
+    // from every start first refined it, start after start, up to MaxIntervals when only r phi
+    // could be tabulated: seconds of set-up for some EAM tables).
     bool anyPair = false;
     for (int a = 0; a < expressions.getNumTypes(); a++)
         for (int b = 0; b < expressions.getNumTypes(); b++)
@@ -514,18 +520,20 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
     // The probe: r phi on the grids through the first knots from the first start, the grids
     // that the r phi pass tries first.  With EAM's phi = rphi(10 r) / (10 r) those grids
     // hold r phi exactly, while no grid of phi meets the bound (the table's cubics divided by
-    // r, of rough tables above all): once the probe has a grid, the phi pass tries only grids
-    // with at most its intervals, and from the first start only (where the probe's grid is:
-    // the smallest rlo), instead of refining, start after start, up to MaxIntervals in vain
-    // (which took nearly all of the set-up time of an EAM potential).
+    // r, of rough tables above all): once the probe has a grid, phi is tried only on grids
+    // with at most its intervals, instead of refining up to MaxIntervals in vain (which took
+    // nearly all of the set-up time of an EAM potential).
     // (The r phi pass skips these grids: it would find them as the probe did.)
     const bool probe = anyPair && !knotSpacings.empty();
     if (probe) {
         timesR = true;
+        currentStart = starts[0];
         knotGrids(starts[0], knotSpacings[0]);
     }
-    for (timesR = false; !invalid; timesR = true) {
-        for (double start : starts) {
+    for (double start : starts) {
+        currentStart = start;
+        for (int pass = 0; pass < (anyPair ? 2 : 1) && !invalid; pass++) {
+            timesR = (pass == 1);
             for (double spacing : knotSpacings)
                 if (!(probe && timesR && start == starts[0] && spacing == knotSpacings[0]))
                     knotGrids(start, spacing);
@@ -533,10 +541,8 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
             for (int intervals = 256; intervals <= MaxIntervals; intervals = refine(intervals, lastExcess, 16))
                 if (consider(start * cutoff, intervals))
                     break;
-            if (invalid || (bestIntervals > 0 && bestIntervals <= SmallTable))
-                break;
         }
-        if (!anyPair || timesR)
+        if (invalid || (bestIntervals > 0 && bestIntervals <= SmallTable))
             break;
     }
     if (!invalid && bestIntervals > 0) {
