@@ -1,6 +1,15 @@
 /* Fuzz target: an EAM potential file through the readers (funcfl, setfl, Finnis-Sinclair: the
  * input's first byte picks the format) and, if it loads, createForce() and one evaluation of a
- * small crystal of its first element on the Reference and CPU platforms. */
+ * small crystal of its first element on the Reference and CPU platforms.
+ *
+ * The CPU kernel builds its tables (DensityTables: the grid search and the error bounds) for
+ * one input in 64, chosen by a hash of the input (not by its size, which most mutations keep,
+ * and the choice with it), and evaluates every pair exactly for the others: on the rough
+ * tables that mutation makes, the grid search can try every grid up to its largest
+ * before giving up (tens of milliseconds to seconds under the sanitizers, against about a
+ * millisecond for the rest of an input), and this target's job is the files through the
+ * readers and createForce (issue 12), 10^6 inputs and more; the tables' own adversarial
+ * inputs are tests/TestCpuAdversarial.cpp and tests/TestCpuTables.cpp. */
 
 #include "FuzzCommon.h"
 #include "EAMPotential.h"
@@ -19,7 +28,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     DensityFuzz::loadPlugins();
     const EAMPotential::Format formats[3] = {EAMPotential::Funcfl, EAMPotential::Setfl, EAMPotential::FinnisSinclair};
     EAMPotential::Format format = formats[data[0] % 3];
-    static std::string path = "/tmp/openmmdensity-fuzz-eam-" + std::to_string(getpid());
+    // The readers take a path: the input goes to a file, in memory (/dev/shm) where there is
+    // one (rewriting a file on a disk each input took a sixth of the run's time).
+    static std::string path = std::string(access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp") + "/openmmdensity-fuzz-eam-" +
+                              std::to_string(getpid());
     {
         std::ofstream out(path, std::ios::binary | std::ios::trunc);
         out.write(reinterpret_cast<const char*>(data + 1), size - 1);
@@ -48,6 +60,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         positions.push_back(Vec3(0.18 * (i % 2), 0.18 * ((i / 2) % 2), 0.18 * (i / 4)) + Vec3(0.01 * i, 0, 0));
     }
     system.addForce(force.release());
-    DensityFuzz::evaluateEverywhere(system, positions, size % 8 == 0);  // tables for one input in 8
+    unsigned hash = 2166136261u;  // FNV-1a
+    for (size_t i = 0; i < size; i++)
+        hash = (hash ^ data[i]) * 16777619u;
+    DensityFuzz::evaluateEverywhere(system, positions, hash % 64 == 0);  // tables for one input in 64 (see above)
     return 0;
 }
