@@ -90,6 +90,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::vector<Vec3> positions;
     for (int i = 0; i < system->getNumParticles(); i++)
         positions.push_back(Vec3(0.23 * (i % 4), 0.27 * ((i / 4) % 4), 0.29 * (i / 16)));
-    DensityFuzz::evaluateEverywhere(*system, positions, size % 8 == 0);  // tables for one input in 8
+    // Tables for one input in 8, chosen by a hash of the input (not by its size, which most
+    // mutations keep, and the choice with it: a slow table build was then mutated again and again).
+    unsigned hash = 2166136261u;  // FNV-1a
+    for (size_t i = 0; i < size; i++)
+        hash = (hash ^ data[i]) * 16777619u;
+    DensityFuzz::evaluateEverywhere(*system, positions, hash % 8 == 0);
     return 0;
 }
