@@ -517,13 +517,13 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
             split = refine(split, lastExcess, 1);
         }
     };
-    // The probe: r phi on the grids through the first knots from the first start, the grids
-    // that the r phi pass tries first.  With EAM's phi = rphi(10 r) / (10 r) those grids
+    // The probe: r phi on the grids through the first knots from the first start, the first
+    // r phi grids of the search below.  With EAM's phi = rphi(10 r) / (10 r) those grids
     // hold r phi exactly, while no grid of phi meets the bound (the table's cubics divided by
     // r, of rough tables above all): once the probe has a grid, phi is tried only on grids
     // with at most its intervals, instead of refining up to MaxIntervals in vain (which took
     // nearly all of the set-up time of an EAM potential).
-    // (The r phi pass skips these grids: it would find them as the probe did.)
+    // (The search skips these grids: it would find them as the probe did.)
     const bool probe = anyPair && !knotSpacings.empty();
     if (probe) {
         timesR = true;
