@@ -505,9 +505,12 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
     auto knotGrids = [&](double start, double spacing) {
         for (int split = 1; split <= MaxIntervals;) {
             double dr = spacing / split;
-            int intervals = (int) std::floor((1.0 - start) * cutoff / dr + 1e-9);
-            if (intervals > MaxIntervals)
+            // Compared as a double before the conversion to int (undefined out of int's range:
+            // a table's knots far closer than the cutoff's length).
+            double count = std::floor((1.0 - start) * cutoff / dr + 1e-9);
+            if (!(count <= MaxIntervals))
                 break;
+            int intervals = (int) count;
             if (intervals < 1) {
                 split *= 2;
                 continue;

@@ -97,7 +97,10 @@ void CpuEmbeddingTables::build(DensityExpressions& expressions, int type, double
         double end = k.origin + std::ceil((hi - k.origin) / k.spacing - 1e-9) * k.spacing;
         if (end > k.hi * (1 + 1e-12) + 1e-300)
             end -= k.spacing;
-        int cells = (int) std::lround((end - start) / k.spacing);
+        // Checked as a double before the conversion to int (out of int's range for knots far
+        // closer than the range of rho; none of them is tried then, as for more than MaxIntervals).
+        double cellCount = std::round((end - start) / k.spacing);
+        int cells = (cellCount >= 1 && cellCount <= MaxIntervals ? (int) cellCount : 0);
         for (int split = 1; cells > 0 && (long long) cells * split <= MaxIntervals; split = (int) std::ceil(split * factor()))
             if (attempt(start, k.spacing / split, cells * split))
                 return;
