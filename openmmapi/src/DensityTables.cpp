@@ -212,6 +212,17 @@ DensityTables::GridCheck DensityTables::tryGrid(DensityExpressions& expressions,
         invalidWhy = "the distinct functions of the type pairs would take more than MaxTableBytes";
         return check;
     }
+    if (dr > resolution * (1 + 1e-9)) {
+        // Wider than a tabulated function's knots: every interval would be flagged (below),
+        // so the functions are not evaluated.
+        storage.clear();
+        coefficients = nullptr;
+        worstPlace.clear();
+        flaggedPlaces.clear();
+        check.flagged = n;
+        check.excess = infinity;
+        return check;
+    }
     storage.assign(perPair * blocks.size() + 8, 0.0);
     coefficients = storage.data();
     while (reinterpret_cast<std::uintptr_t>(coefficients) % 64 != 0)
@@ -453,9 +464,12 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
     double bestRlo = 0;
     int bestIntervals = 0;
     bool bestTimesR = false, timesR = false;
-    // Try a grid; true when there is no point refining it further.
+    double bestStart = 0, currentStart = 0;
+    // Try a grid; true when there is no point refining it further.  A grid must have fewer
+    // intervals than the best so far, except that phi ties with r phi from the same start.
     auto consider = [&](double rloValue, int intervals) {
-        if (invalid || (bestIntervals > 0 && intervals >= bestIntervals))
+        if (invalid || (bestIntervals > 0 && (intervals > bestIntervals ||
+                                              (intervals == bestIntervals && !(bestTimesR && !timesR && bestStart == currentStart)))))
             return true;
         GridCheck check = tryGrid(expressions, cutoff, rloValue, intervals, timesR);
         if (verbose)
@@ -471,42 +485,67 @@ bool DensityTables::build(DensityExpressions& expressions, double cutoff, const 
             bestRlo = rloValue;
             bestIntervals = intervals;
             bestTimesR = timesR;
+            bestStart = currentStart;
             return true;
         }
         return false;
     };
-    // phi itself, then r phi (smoother where phi ~ 1/r, as in EAM: exact on the knots of a
-    // tabulated r phi), if some pair function is defined; the grid with fewer intervals wins.
+    // From each start, phi itself, then r phi (smoother where phi ~ 1/r, as in EAM: exact on
+    // the knots of a tabulated r phi), if some pair function is defined; the grid with fewer
+    // intervals wins (phi, on a tie).  Both are tried from a start before the next one: a
+    // grid of at most SmallTable intervals from the smallest rlo ends the search (trying phi
+    // from every start first refined it, start after start, up to MaxIntervals when only r phi
+    // could be tabulated: seconds of set-up for some EAM tables).
     bool anyPair = false;
     for (int a = 0; a < expressions.getNumTypes(); a++)
         for (int b = 0; b < expressions.getNumTypes(); b++)
             anyPair |= expressions.hasPair(a, b);
-    for (timesR = false; !invalid; timesR = true) {
-        int bestBefore = bestIntervals;
-        for (double start : starts) {
-            // Grids through the knots of tabulated functions, ending at the cutoff.
+    // Grids through the knots of a tabulated function (spacing / split, ending at the cutoff)
+    // from a start, refined until one is accepted or there is no point.
+    auto knotGrids = [&](double start, double spacing) {
+        for (int split = 1; split <= MaxIntervals;) {
+            double dr = spacing / split;
+            // Compared as a double before the conversion to int (undefined out of int's range:
+            // a table's knots far closer than the cutoff's length).
+            double count = std::floor((1.0 - start) * cutoff / dr + 1e-9);
+            if (!(count <= MaxIntervals))
+                break;
+            int intervals = (int) count;
+            if (intervals < 1) {
+                split *= 2;
+                continue;
+            }
+            if (consider(cutoff - intervals * dr, intervals))
+                break;
+            split = refine(split, lastExcess, 1);
+        }
+    };
+    // The probe: r phi on the grids through the first knots from the first start, the first
+    // r phi grids of the search below.  With EAM's phi = rphi(10 r) / (10 r) those grids
+    // hold r phi exactly, while no grid of phi meets the bound (the table's cubics divided by
+    // r, of rough tables above all): once the probe has a grid, phi is tried only on grids
+    // with at most its intervals, instead of refining up to MaxIntervals in vain (which took
+    // nearly all of the set-up time of an EAM potential).
+    // (The search skips these grids: it would find them as the probe did.)
+    const bool probe = anyPair && !knotSpacings.empty();
+    if (probe) {
+        timesR = true;
+        currentStart = starts[0];
+        knotGrids(starts[0], knotSpacings[0]);
+    }
+    for (double start : starts) {
+        currentStart = start;
+        for (int pass = 0; pass < (anyPair ? 2 : 1) && !invalid; pass++) {
+            timesR = (pass == 1);
             for (double spacing : knotSpacings)
-                for (int split = 1; split <= MaxIntervals;) {
-                    double dr = spacing / split;
-                    int intervals = (int) std::floor((1.0 - start) * cutoff / dr + 1e-9);
-                    if (intervals > MaxIntervals)
-                        break;
-                    if (intervals < 1) {
-                        split *= 2;
-                        continue;
-                    }
-                    if (consider(cutoff - intervals * dr, intervals))
-                        break;
-                    split = refine(split, lastExcess, 1);
-                }
+                if (!(probe && timesR && start == starts[0] && spacing == knotSpacings[0]))
+                    knotGrids(start, spacing);
             // Uniform grids of 256 or more intervals.
             for (int intervals = 256; intervals <= MaxIntervals; intervals = refine(intervals, lastExcess, 16))
                 if (consider(start * cutoff, intervals))
                     break;
-            if (invalid || (bestIntervals > 0 && bestIntervals <= SmallTable))
-                break;
         }
-        if (!anyPair || timesR || (bestIntervals > 0 && bestIntervals == bestBefore))
+        if (invalid || (bestIntervals > 0 && bestIntervals <= SmallTable))
             break;
     }
     if (!invalid && bestIntervals > 0) {
