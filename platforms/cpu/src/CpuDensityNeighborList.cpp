@@ -28,6 +28,24 @@ struct Offset {
 const Offset forwardOffsets[13] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1}, {0, -1, 1}, {1, -1, 1},
                                    {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},  {-1, 1, 1}, {0, 1, 1},   {1, 1, 1}};
 
+// Append to a thread's list the segment of particle i: its count neighbours js seen through
+// shift, padded with the dummy to a multiple of padding.
+void appendSegment(CpuDensityNeighborList::ThreadList& list, int i, int shift, const int* js, int count, int padding, int dummy) {
+    for (int k = 0; k < count; k++) {
+        list.low = std::min(list.low, js[k]);
+        list.high = std::max(list.high, js[k] + 1);
+    }
+    const int start = list.neighbors.size();
+    list.neighbors.insert(list.neighbors.end(), js, js + count);
+    while ((list.neighbors.size() - start) % padding != 0) {
+        list.neighbors.push_back(dummy);
+        list.high = dummy + 1;
+    }
+    const int stop = list.neighbors.size();
+    list.segments.push_back(Segment{i, shift, start, stop});
+    list.longestSegment = std::max(list.longestSegment, stop - start);
+}
+
 } // namespace
 
 void CpuDensityNeighborList::sortIntoCells(const vector<Vec3>& positions, const Vec3* box, double radius, bool allPairs) {
@@ -162,21 +180,7 @@ void CpuDensityNeighborList::buildThread(int thread, const Vec3* box, double rad
         const int dummy = order.size();
         for (int u = 0; u < numUsed; u++) {
             const int shift = used[u];
-            const int* bucket = byShift[shift].data();
-            const int count = found[shift];
-            for (int k = 0; k < count; k++) {
-                list.low = std::min(list.low, bucket[k]);
-                list.high = std::max(list.high, bucket[k] + 1);
-            }
-            const int start = list.neighbors.size();
-            list.neighbors.insert(list.neighbors.end(), bucket, bucket + count);
-            while ((list.neighbors.size() - start) % padding != 0) {
-                list.neighbors.push_back(dummy);
-                list.high = dummy + 1;
-            }
-            const int stop = list.neighbors.size();
-            list.segments.push_back(Segment{i, shift, start, stop});
-            list.longestSegment = std::max(list.longestSegment, stop - start);
+            appendSegment(list, i, shift, byShift[shift].data(), found[shift], padding, dummy);
             found[shift] = 0;
         }
     }
@@ -260,17 +264,7 @@ void CpuDensityNeighborList::buildCanonicalThread(int thread, const Vec3* box, d
         // within the radius; the pair loops take the nearest).
         std::sort(found.begin(), found.end());
         found.erase(std::unique(found.begin(), found.end()), found.end());
-        list.low = std::min(list.low, found.front());
-        list.high = std::max(list.high, found.back() + 1);
-        const int start = list.neighbors.size();
-        list.neighbors.insert(list.neighbors.end(), found.begin(), found.end());
-        while ((list.neighbors.size() - start) % padding != 0) {
-            list.neighbors.push_back(dummy);
-            list.high = dummy + 1;
-        }
-        const int stop = list.neighbors.size();
-        list.segments.push_back(Segment{i, NoShift, start, stop});
-        list.longestSegment = std::max(list.longestSegment, stop - start);
+        appendSegment(list, i, NoShift, found.data(), found.size(), padding, dummy);
     }
 }
 
