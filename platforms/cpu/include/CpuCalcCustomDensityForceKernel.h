@@ -30,7 +30,8 @@ namespace DensityPlugin {
  *    moved more than skin / 2 or the box has changed.  By default it is the canonical list
  *    (CpuDensityNeighborList.h): particles in System order, each pair under an owner chosen
  *    from the two indices, neighbours sorted, each pair's minimum image computed in the loops,
- *    and every sum formed term by term in list order, so that the same positions give the same
+ *    and every sum formed over the pairs within the cutoff in list order (pass 1 moves them to
+ *    the front and hands them to pass 2), so that the same positions give the same
  *    forces, bitwise, wherever the list was built (a run restored from a checkpoint continues
  *    the original exactly; the number of threads is chosen from the number of particles).
  *    OPENMM_DENSITY_CPU_DETERMINISTIC=0 (and the cluster pairs) use the fast list instead:

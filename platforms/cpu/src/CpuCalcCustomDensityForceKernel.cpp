@@ -552,12 +552,8 @@ void CpuCalcCustomDensityForceKernel::densityThread(int thread) {
     std::fill(data.rho.begin() + threadList.low, data.rho.begin() + threadList.high, 0.0);
     data.near.clear();
     if (useTables) {
-        if (useClusters) {
+        if (useClusters)
             clusters.densityPass(thread, currentTables, data.rho.data(), data.near);
-            // (Pass 2 with virials runs on the half list's pairs within the cutoff.)
-            passes.compact(currentParticles, currentTables.cutoff2, threadList.segments.data(), threadList.segments.size(),
-                           threadList.neighbors.data(), data.scratch.data(), data.within);
-        }
         else
             passes.density(currentParticles, currentTables, threadList.segments.data(), threadList.segments.size(),
                            threadList.neighbors.data(), data.rho.data(), data.scratch.data(), data.near, data.within);
@@ -660,11 +656,15 @@ void CpuCalcCustomDensityForceKernel::forceThread(int thread, bool virial) {
     data.pairEnergy = 0.0;
     if (useTables && useClusters && !virial)
         data.pairEnergy = clusters.forcePass(thread, currentTables, data.force.data());
-    else if (useTables)
-        // (On the pairs within the cutoff that pass 1 found: the same positions.)
-        data.pairEnergy = passes.force(currentParticles, currentTables, data.within.segments.data(), data.within.segments.size(),
-                                       data.within.neighbors.data(), dFdrho.data(), data.force.data(),
-                                       virial ? data.virial.data() : NULL, data.scratch.data());
+    else if (useTables) {
+        // On the pairs within the cutoff that pass 1 found (the same positions); after pass 1 on
+        // the cluster pairs (fast list, virials), on the whole half list: the loops mask the rest.
+        const bool whole = useClusters;
+        const vector<Segment>& segments = (whole ? threadList.segments : data.within.segments);
+        const int* neighbors = (whole ? threadList.neighbors.data() : data.within.neighbors.data());
+        data.pairEnergy = passes.force(currentParticles, currentTables, segments.data(), segments.size(), neighbors, dFdrho.data(),
+                                       data.force.data(), virial ? data.virial.data() : NULL, data.scratch.data());
+    }
     if (useTables) {
         for (const NearPair& pair : data.near) {
             double dx, dy, dz;

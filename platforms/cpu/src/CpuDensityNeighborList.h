@@ -22,8 +22,9 @@ namespace DensityPlugin {
  * of the two indices alone (the lower index if i + j is odd, else the higher: each particle
  * owns about half its pairs, whatever the System's order); each particle's neighbours are one
  * segment, sorted by index; in a periodic box each pair takes its minimum image in the pair
- * loops (Particles::box).  With the passes' term-by-term sums (CpuDensityPasses.h), the only
- * difference a list built elsewhere makes is pairs beyond the cutoff, which add exact zeros.
+ * loops (Particles::box).  With the passes' sums over the pairs within the cutoff, in lanes
+ * given by their rank among those pairs (CpuDensityPasses.h), a list built elsewhere differs
+ * only in pairs beyond the cutoff, which change nothing.
  *
  * Fast (OPENMM_DENSITY_CPU_DETERMINISTIC=0, and the cluster pairs): particles sorted by cell
  * (for locality); in a periodic box the list is built after wrapping every particle into the

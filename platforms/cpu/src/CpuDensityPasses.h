@@ -208,21 +208,12 @@ typedef double (*ForcePassFunction)(const Particles& particles, const Tables& ta
 typedef int (*SelectFunction)(const double* x, const double* y, const double* z, int from, int to, double xi, double yi,
                               double zi, double radius2, int exclude, int* out);
 
-/**
- * The pairs within the cutoff (r^2 < cutoff2, the padding particle left out) without pass 1,
- * as pass 1 writes them (for pass 2 with virials when pass 1 ran on the cluster pairs).
- * scratch holds at least the longest segment's length of doubles.
- */
-typedef void (*CompactFunction)(const Particles& particles, double cutoff2, const Segment* segments, int numSegments,
-                                const int* neighbors, double* scratch, PairsWithin& within);
-
 struct PassFunctions {
     DensityPassFunction density;
     ForcePassFunction force;
     const char* name;
     int width;  // doubles per vector: segments must be padded to a multiple of it
     SelectFunction select;
-    CompactFunction compact;
 };
 
 PassFunctions passFunctionsGeneric();

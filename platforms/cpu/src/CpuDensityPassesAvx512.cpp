@@ -382,7 +382,7 @@ int selectWithin8(const double* x, const double* y, const double* z, int from, i
 } // namespace
 
 PassFunctions passFunctionsAvx512() {
-    return PassFunctions{densityPassAvx512, forcePassAvx512, "avx512", 8, selectWithin8, compactDispatch};
+    return PassFunctions{densityPassAvx512, forcePassAvx512, "avx512", 8, selectWithin8};
 }
 
 } // namespace CpuDensity

@@ -301,52 +301,11 @@ int selectWithin(const double* x, const double* y, const double* z, int from, in
     return count;
 }
 
-template <bool MINIMAGE>
-void compactPairs(const Particles& p, double cutoff2, const Segment* segments, int numSegments, const int* neighbors,
-                  double* scratch, PairsWithin& inCutoff) {
-    const double* __restrict x = p.x;
-    const double* __restrict y = p.y;
-    const double* __restrict z = p.z;
-    const double* __restrict box = p.box;
-    const int dummy = p.dummy;
-    double* __restrict keep = scratch;
-    inCutoff.segments.clear();
-    int used = 0;
-    for (int s = 0; s < numSegments; s++) {
-        const Segment& segment = segments[s];
-        const int i = segment.i;
-        const double* shift = p.shifts + 3 * segment.shift;
-        const double xi = x[i] + shift[0], yi = y[i] + shift[1], zi = z[i] + shift[2];
-        const int* __restrict js = neighbors + segment.start;
-        const int count = segment.end - segment.start;
-#pragma omp simd
-        for (int k = 0; k < count; k++) {
-            const int j = js[k];
-            double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-            if (MINIMAGE)
-                minimumImage(box, dx, dy, dz);
-            keep[k] = ((dx * dx + dy * dy + dz * dz < cutoff2) & (j != dummy) ? 1.0 : 0.0);
-        }
-        int* out = roomWithin(inCutoff, used, count, CPU_DENSITY_VARIANT_WIDTH);
-        int kept = 0;
-        for (int k = 0; k < count; k++) {
-            out[kept] = js[k];
-            kept += (keep[k] != 0.0 ? 1 : 0);
-        }
-        closeWithin(segment, kept, CPU_DENSITY_VARIANT_WIDTH, dummy, used, inCutoff);
-    }
-}
-
-void compactDispatch(const Particles& p, double cutoff2, const Segment* segments, int numSegments, const int* neighbors,
-                     double* scratch, PairsWithin& inCutoff) {
-    (p.box != NULL ? compactPairs<true> : compactPairs<false>)(p, cutoff2, segments, numSegments, neighbors, scratch, inCutoff);
-}
-
 } // namespace
 
 PassFunctions CPU_DENSITY_VARIANT() {
     return PassFunctions{densityPassDispatch, forcePassDispatch, CPU_DENSITY_VARIANT_NAME, CPU_DENSITY_VARIANT_WIDTH,
-                         selectWithin, compactDispatch};
+                         selectWithin};
 }
 
 } // namespace CpuDensity
