@@ -162,7 +162,6 @@ private:
     CpuDensity::ClusterFunctions clusterPasses;
     int clusterSetting = -1;                   // OPENMM_DENSITY_CPU_CLUSTERS: 1 on, 0 off, -1 chooseClusters()
     bool useClusters = false;                  // both passes (without virials) on the cluster pairs
-    bool deterministic = true;                 // the canonical list (OPENMM_DENSITY_CPU_DETERMINISTIC=0: the fast one)
     CpuDensity::ReducedBox reducedBox{};       // the periodic box of the last prepare()
     CustomDensityForce::NonbondedMethod method;
     double cutoff = 0, skin = 0;

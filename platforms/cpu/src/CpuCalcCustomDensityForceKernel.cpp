@@ -147,10 +147,9 @@ void CpuCalcCustomDensityForceKernel::initialize(const System& system, const Cus
     // The same positions give the same forces, bitwise (the canonical list,
     // CpuDensityNeighborList.h), unless OPENMM_DENSITY_CPU_DETERMINISTIC=0 or the cluster pairs,
     // which need the fast list, are forced on.
-    deterministic = !(environment("OPENMM_DENSITY_CPU_DETERMINISTIC") != NULL &&
-                      string(environment("OPENMM_DENSITY_CPU_DETERMINISTIC")) == "0") &&
-                    clusterSetting != 1;
-    list.setCanonical(deterministic);
+    list.setCanonical(!(environment("OPENMM_DENSITY_CPU_DETERMINISTIC") != NULL &&
+                        string(environment("OPENMM_DENSITY_CPU_DETERMINISTIC")) == "0") &&
+                      clusterSetting != 1);
     team.setSingle(false);
     threadData.clear();
     setTeamData();
@@ -311,7 +310,7 @@ void CpuCalcCustomDensityForceKernel::setTeamData() {
 }
 
 bool CpuCalcCustomDensityForceKernel::chooseClusters() const {
-    if (deterministic)
+    if (list.isCanonical())
         return false;  // the clusters are built from the fast list
     // The measured rule (benchmarks/README.md, "Cluster pairs"): the half list, always.  Both
     // structures compute the half list's pairs from the same tables.  The cluster loops spend
@@ -336,7 +335,7 @@ bool CpuCalcCustomDensityForceKernel::chooseTeamSize() {
     if (pool == 1)
         return false;
     double pairs = 0;
-    if (deterministic && method != CustomDensityForce::NoCutoff)
+    if (list.isCanonical() && method != CustomDensityForce::NoCutoff)
         // From the number of particles (about 20 listed pairs each), not from the list: the
         // number of threads changes the sums, and the list depends on where it was built.
         pairs = 20.0 * list.getNumParticles();
